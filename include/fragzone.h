@@ -1,0 +1,377 @@
+/*
+ * fragzone.h -- the public API of libfragzone, read as its manual.
+ *
+ * fragzone flies explosion fragments in six degrees of freedom: each fragment
+ * is a tri-axial ellipsoid (semi-axes a >= b >= c not required, any order is
+ * accepted) whose aerodynamic force and moment come from integrating a
+ * pressure law over its surface (docs: ../shared/spec/MODEL.md, the source
+ * paper's eq. numbers in comments).
+ *
+ * Conventions used throughout:
+ *   - SI units (m, kg, s, rad, N, J) unless a name carries a unit suffix.
+ *   - Earth frame E: x, y horizontal, z up, origin on the ground below the
+ *     burst point. Body frame B: axes along the semi-axes a, b, c.
+ *   - Quaternions are scalar first, q = (q0, q1, q2, q3), and rotate body
+ *     vectors into the Earth frame: u_E = R(q) u_B.
+ *   - Functions that can fail return an fz_status and fill an fz_error whose
+ *     message says what was wrong; they never print and never exit.
+ *   - Nothing in this library uses global state: every function is safe to
+ *     call from any thread as long as each thread owns the objects it writes
+ *     (an fz_solver is per thread; fz_aero and fz_body are read-only after
+ *     creation and can be shared).
+ */
+#ifndef FRAGZONE_H
+#define FRAGZONE_H
+
+#include <stddef.h>
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+#define FZ_VERSION "0.1.0"
+
+/* ------------------------------------------------------------------ */
+/* Status and errors                                                   */
+/* ------------------------------------------------------------------ */
+
+/** Result codes. FZ_EINPUT maps to exit status 2, the others to 1. */
+typedef enum {
+  FZ_OK = 0,
+  FZ_EINPUT = 2,   /**< a bad argument or setting (the message names it) */
+  FZ_ESOLVER = 3,  /**< the ODE solver failed (the message gives CVODE's reason) */
+  FZ_ENOMEM = 4,   /**< out of memory */
+  FZ_EIO = 5,      /**< a file could not be read or written (program layer) */
+  FZ_EINTERNAL = 6 /**< a broken invariant: a bug */
+} fz_status;
+
+/** A message buffer filled by failing calls. */
+typedef struct {
+  char msg[512];
+} fz_error;
+
+/** Fill err with a printf-style message and return code (helper, never NULL-safe-less). */
+fz_status fz_error_set(fz_error *err, fz_status code, const char *fmt, ...)
+#if defined(__GNUC__)
+    __attribute__((format(printf, 3, 4)))
+#endif
+    ;
+
+/* ------------------------------------------------------------------ */
+/* Atmosphere and wind (MODEL.md sec. 3)                               */
+/* ------------------------------------------------------------------ */
+
+typedef enum {
+  FZ_ATM_US1976 = 0,  /**< US Standard Atmosphere 1976, 0 to 20 km geometric altitude */
+  FZ_ATM_CONSTANT = 1 /**< constant density and speed of sound (rho = 0: vacuum) */
+} fz_atm_model;
+
+typedef enum {
+  FZ_WIND_NONE = 0,
+  FZ_WIND_CONSTANT = 1, /**< w = speed at every height */
+  FZ_WIND_POWER = 2     /**< w = speed (max(z, z0) / z_ref)^alpha */
+} fz_wind_model;
+
+typedef struct {
+  fz_atm_model model;   /**< Default FZ_ATM_US1976. */
+  double site_altitude; /**< Altitude of the ground z = 0 above sea level [m]. Default 0. */
+  double dT;            /**< Temperature offset added to the standard profile [K]. Default 0. */
+  double rho;           /**< FZ_ATM_CONSTANT: density [kg/m^3]. Default 1.225. 0 = vacuum. */
+  double sound;         /**< FZ_ATM_CONSTANT: speed of sound [m/s]. Default 340.294. */
+  fz_wind_model wind;   /**< Default FZ_WIND_NONE. */
+  double wind_speed;    /**< Reference wind speed [m/s]. Default 0. */
+  double wind_to_deg;   /**< Direction the wind blows TOWARD, from +x toward +y [deg]. Default 0. */
+  double wind_z_ref;    /**< Power law: reference height [m]. Default 10. */
+  double wind_alpha;    /**< Power law: exponent. Default 0.14 (open terrain). */
+  double wind_z0;       /**< Power law: height below which the wind is held constant [m]. Default 1. */
+} fz_atmosphere;
+
+/** Local air state. */
+typedef struct {
+  double T;   /**< temperature [K] */
+  double p;   /**< pressure [Pa] */
+  double rho; /**< density [kg/m^3] */
+  double a;   /**< speed of sound [m/s] = sqrt(1.4 R T), R = 287.05287 J/(kg K) */
+} fz_air;
+
+/** Fill atm with the defaults documented above. */
+void fz_atmosphere_default(fz_atmosphere *atm);
+/** Check ranges (altitude within the 1976 tables, non-negative density, ...). */
+fz_status fz_atmosphere_check(const fz_atmosphere *atm, fz_error *err);
+/**
+ * Air at height z above the ground [m]. US 1976 is evaluated at geometric
+ * altitude site_altitude + z (converted to geopotential altitude, r0 = 6356766 m),
+ * clamped to [-5 km, 20 km] (the model's documented range is checked by
+ * fz_atmosphere_check for the site; the flight may briefly leave it).
+ */
+fz_air fz_atmosphere_air(const fz_atmosphere *atm, double z);
+/** Standard US 1976 air at geometric altitude h [m] with temperature offset dT [K]. */
+fz_air fz_us1976(double h, double dT);
+/** Horizontal wind vector at height z [m] (Earth frame, w[2] = 0). */
+void fz_atmosphere_wind(const fz_atmosphere *atm, double z, double w[3]);
+
+/* ------------------------------------------------------------------ */
+/* The ellipsoid body (MODEL.md sec. 2, paper eq. 27, 48-49)           */
+/* ------------------------------------------------------------------ */
+
+typedef struct {
+  double a, b, c; /**< semi-axes along body xi, eta, zeta [m] */
+  double mass;    /**< [kg] */
+  double I[3];    /**< principal moments of inertia about xi, eta, zeta [kg m^2] */
+  double volume;  /**< (4/3) pi a b c [m^3] */
+  double S;       /**< surface area [m^2] (Carlson elliptic integrals) */
+} fz_body;
+
+/**
+ * Initialise a body. mass > 0 gives the mass; otherwise density > 0 gives it
+ * (m = density (4/3) pi a b c, eq. 49). inertia, if not NULL, overrides the
+ * uniform-ellipsoid inertia (m/5) diag(b^2+c^2, a^2+c^2, a^2+b^2) (eq. 27);
+ * its entries must be positive and satisfy the triangle inequalities.
+ */
+fz_status fz_body_init(fz_body *body, double a, double b, double c, double mass, double density,
+                       const double *inertia, fz_error *err);
+/** Exact projected area normal to direction u (body frame, any length > 0) [m^2]. */
+double fz_body_projected_area(const fz_body *body, const double u[3]);
+/** Surface area of the ellipsoid with semi-axes a, b, c [m^2]. */
+double fz_ellipsoid_surface_area(double a, double b, double c);
+/** Carlson's symmetric elliptic integral R_F(x, y, z). */
+double fz_carlson_rf(double x, double y, double z);
+/** Carlson's symmetric elliptic integral R_D(x, y, z). */
+double fz_carlson_rd(double x, double y, double z);
+
+/* ------------------------------------------------------------------ */
+/* Aerodynamics (MODEL.md sec. 4)                                      */
+/* ------------------------------------------------------------------ */
+
+typedef enum {
+  FZ_AERO_NEWTONIAN = 0,  /**< K = 1, Cpb = 0, Cf = 0: modified Newtonian flow (the paper) */
+  FZ_AERO_FRAGMENT = 1,   /**< K(M) = 2 Cd_ref(M) / Cpmax(M) from tumbling-fragment drag data */
+  FZ_AERO_POINT_MASS = 2, /**< 3DOF drag -(1/2) rho Cd A |V| V, no moment (DDESB TP-12) */
+  FZ_AERO_CUSTOM = 3      /**< surface integral with the explicit K, cpb, cf below */
+} fz_aero_preset;
+
+#define FZ_TABLE_MAX 64
+
+/** A table y(M), interpolated linearly in M, constant outside its range. */
+typedef struct {
+  int n;                     /**< number of points (0 = no table) */
+  double mach[FZ_TABLE_MAX]; /**< strictly increasing Mach numbers */
+  double cd[FZ_TABLE_MAX];   /**< drag coefficients */
+} fz_cd_table;
+
+typedef struct {
+  fz_aero_preset preset; /**< Default FZ_AERO_FRAGMENT. */
+  /** Surface-integral coefficients. K multiplies Cpmax on the windward side:
+   *  K > 0 a constant; K <= 0 means "from the Cd table" (K(M) = 2 Cd(M)/Cpmax(M)). */
+  double K;
+  double cpb;         /**< base pressure coefficient on the leeward side (<= 0). Default 0. */
+  double cf;          /**< skin friction coefficient on the windward side (>= 0). Default 0. */
+  fz_cd_table table;  /**< FRAGMENT: Cd_ref(M); POINT_MASS: Cd(M) (if n > 0). */
+  double cd_const;    /**< POINT_MASS with no table: constant Cd. Default 1.28 (TP-12). */
+  int pm_current_area; /**< POINT_MASS: 1 = use A(u), 0 = mean presented area S/4 (default). */
+  double gamma;       /**< ratio of specific heats. Default 1.4. */
+  /** Quadrature of the surface integral: n_mu Gauss-Legendre nodes in the cosine
+   *  of the angle from the windward pole, n_lambda trapezoid nodes in azimuth.
+   *  0, 0 (default) = chosen from the body's flatness to meet MODEL.md sec. 4. */
+  int n_mu, n_lambda;
+} fz_aero_model;
+
+/** The drag data of data/drag_fragment_tp12.csv, compiled in (the core does no I/O). */
+extern const fz_cd_table fz_cd_fragment_tp12;
+
+/** Fill model with the given preset's coefficients (see fz_aero_preset). */
+void fz_aero_model_preset(fz_aero_model *model, fz_aero_preset preset);
+/** Parse a preset name: "newtonian", "fragment", "point-mass", "custom". */
+fz_status fz_aero_preset_parse(const char *name, fz_aero_preset *out, fz_error *err);
+/** Name of a preset. */
+const char *fz_aero_preset_name(fz_aero_preset p);
+/** Check a model's coefficients and table. */
+fz_status fz_aero_model_check(const fz_aero_model *model, fz_error *err);
+
+/** Stagnation pressure coefficient Cpmax(M): isentropic below M = 1, Rayleigh pitot above. */
+double fz_cpmax(double mach, double gamma);
+/** Linear interpolation of a Cd table, constant outside. */
+double fz_cd_table_eval(const fz_cd_table *t, double mach);
+
+/** Result of one aerodynamic evaluation (body frame). */
+typedef struct {
+  double F[3];  /**< force [N] */
+  double M[3];  /**< moment about the centre of mass [N m] */
+  double area;  /**< projected area normal to the relative velocity A(u) [m^2] */
+  double cd;    /**< instantaneous drag coefficient on A(u) (diagnostic) */
+  double mach;  /**< freestream Mach number */
+  double cpmax; /**< stagnation pressure coefficient at that Mach */
+  double K;     /**< the K used (1 for newtonian) */
+} fz_aero_result;
+
+/** An aerodynamic evaluator for one body shape: quadrature rule and any
+ *  precomputed tables. Read-only after creation, so it may be shared by threads. */
+typedef struct fz_aero fz_aero;
+
+fz_aero *fz_aero_create(const fz_aero_model *model, const fz_body *body, fz_error *err);
+void fz_aero_free(fz_aero *aero);
+/** The quadrature actually used (after the automatic choice). */
+void fz_aero_rule(const fz_aero *aero, int *n_mu, int *n_lambda);
+
+/**
+ * Force and moment on the body (body frame) for relative air velocity V
+ * (velocity of the body through the air, body frame, [m/s]) and body angular
+ * velocity omega [rad/s], in air of density rho and speed of sound sound.
+ * |V| = 0 gives zero force and moment.
+ */
+void fz_aero_eval(const fz_aero *aero, const double V[3], const double omega[3], double rho,
+                  double sound, fz_aero_result *out);
+
+/**
+ * The converged reference of MODEL.md sec. 4: a composite Gauss rule in the
+ * body's own coordinates, clustered at the rim, with the windward boundary
+ * found on every azimuth circle, refined until the force and moment change by
+ * less than tol (relative). Slow (milliseconds); for tests and accuracy studies.
+ * Returns FZ_OK, or FZ_ESOLVER if it did not converge within its refinement limit.
+ */
+fz_status fz_aero_eval_reference(const fz_aero_model *model, const fz_body *body, const double V[3],
+                                 const double omega[3], double rho, double sound, double tol,
+                                 fz_aero_result *out);
+
+/* ------------------------------------------------------------------ */
+/* Attitude helpers                                                    */
+/* ------------------------------------------------------------------ */
+
+/** Rotation matrix (row-major, R[3*i+j]) of a unit quaternion (body to Earth). */
+void fz_quat_to_matrix(const double q[4], double R[9]);
+/** Quaternion of R = Rz(gamma) Ry(beta) Rx(alpha) (the paper's absolute angles) [rad]. */
+void fz_quat_from_abg(double alpha, double beta, double gamma, double q[4]);
+/** The paper's absolute angles of a rotation matrix (beta in [-pi/2, pi/2]) [rad]. */
+void fz_matrix_to_abg(const double R[9], double *alpha, double *beta, double *gamma);
+/** The paper's Euler angles R = Rz(psi) Rx(theta) Rz(phi) (eq. 42-44), theta in [0, pi] [rad]. */
+void fz_matrix_to_euler(const double R[9], double *psi, double *theta, double *phi);
+
+/* ------------------------------------------------------------------ */
+/* Flight (MODEL.md sec. 5 and 6)                                      */
+/* ------------------------------------------------------------------ */
+
+/** The 13-component state. */
+typedef struct {
+  double r[3];  /**< position, Earth frame [m] */
+  double v[3];  /**< velocity, Earth frame [m/s] */
+  double q[4];  /**< attitude quaternion, body to Earth (normalised on use) */
+  double w[3];  /**< body angular velocity [rad/s] */
+} fz_state;
+
+#define FZ_MAX_RINGS 64
+
+/** Solver and event settings. */
+typedef struct {
+  double g0;        /**< gravity [m/s^2]. Default 9.80665. */
+  double z_ground;  /**< ground plane height [m]. Default 0. */
+  double t_max;     /**< stop time [s]. Default 600. */
+  double rtol;      /**< CVODE relative tolerance. Default 1e-6. */
+  double atol_r;    /**< absolute tolerance on position [m]. Default 1e-4. */
+  double atol_v;    /**< on velocity [m/s]. Default 1e-4. */
+  double atol_q;    /**< on quaternion components. Default 1e-7. */
+  double atol_w;    /**< on angular velocity [rad/s]. Default 1e-4. */
+  long max_steps;   /**< maximum internal steps over the flight. Default 1000000. */
+  int max_order;    /**< Adams order limit (1 to 12). Default 12. */
+  double dt_out;    /**< interval of dense output samples [s]; 0 = none. Default 0. */
+  int n_rings;      /**< number of ring radii (horizontal distance from the start) */
+  double rings[FZ_MAX_RINGS]; /**< ring radii [m], each > 0 */
+} fz_flight_opts;
+
+void fz_flight_opts_default(fz_flight_opts *o);
+fz_status fz_flight_opts_check(const fz_flight_opts *o, fz_error *err);
+
+/** One dense output sample (MODEL.md sec. 6). */
+typedef struct {
+  double t;                 /**< [s] */
+  double r[3], v[3];        /**< Earth frame [m], [m/s] */
+  double speed;             /**< |v| [m/s] (Earth frame) */
+  double mach;              /**< |v_rel| / a */
+  double psi, theta, phi;   /**< paper Euler angles Z-X-Z [rad] */
+  double alpha, beta, gamma;/**< paper absolute angles [rad]; beta unwrapped (continuous) */
+  double q[4];              /**< attitude quaternion */
+  double w[3];              /**< body angular velocity [rad/s] */
+  double omega;             /**< |w| [rad/s] */
+  double ke_trans, ke_rot;  /**< kinetic energies [J] */
+  double area;              /**< projected area A(u) [m^2] */
+  double cd;                /**< instantaneous Cd on A(u) */
+  double rotation;          /**< accumulated rotation angle integral |w| dt [rad] */
+} fz_sample;
+
+/** Called for every dense output sample, in time order; return non-zero to abort. */
+typedef int (*fz_sample_fn)(void *user, const fz_sample *s);
+
+/** First crossing of a ring radius. */
+typedef struct {
+  double radius;   /**< [m] */
+  int crossed;     /**< 0 if never reached */
+  double t;        /**< [s] */
+  double z;        /**< height at the crossing [m] */
+  double v[3];     /**< velocity [m/s] */
+  double speed;    /**< [m/s] */
+  double ke;       /**< translational kinetic energy [J] */
+} fz_ring;
+
+typedef enum {
+  FZ_END_GROUND = 0, /**< hit the ground plane (root of z - z_ground) */
+  FZ_END_TMAX = 1,   /**< still flying at t_max */
+  FZ_END_FAILED = 2  /**< the integration failed; see reason */
+} fz_end;
+
+/** The outcome of one flight. */
+typedef struct {
+  fz_end end;
+  int cvode_flag;          /**< CVODE's return flag when end == FZ_END_FAILED */
+  char reason[160];        /**< human-readable reason when failed */
+  fz_state final;          /**< state at the end */
+  double t;                /**< end time [s] */
+  double range;            /**< horizontal distance from the start point [m] */
+  double speed;            /**< |v| at the end [m/s] */
+  double ke_trans, ke_rot; /**< [J] at the end */
+  double omega;            /**< |w| at the end [rad/s] */
+  double rotation;         /**< integral |w| dt [rad] */
+  double revolutions;      /**< rotation / (2 pi) */
+  double apex;             /**< maximum height z [m] */
+  double vmin;             /**< minimum speed over the flight [m/s] */
+  double impact_angle;     /**< angle of v below the horizontal at the end [rad] */
+  int n_rings;
+  fz_ring rings[FZ_MAX_RINGS];
+  long steps;              /**< CVODE internal steps */
+  long rhs_evals;          /**< right-hand-side evaluations */
+  double wall_s;           /**< wall-clock time of the flight [s] */
+} fz_flight_result;
+
+/** What is flown: a body, its aerodynamics and the air. Not owned. */
+typedef struct {
+  const fz_body *body;
+  const fz_aero *aero;
+  const fz_atmosphere *atm;
+} fz_flight_problem;
+
+/** Per-thread CVODE context and memory, reused across flights (CVodeReInit). */
+typedef struct fz_solver fz_solver;
+
+fz_solver *fz_solver_create(fz_error *err);
+void fz_solver_free(fz_solver *s);
+
+/**
+ * Fly one fragment from state s0 at t = 0 until it hits the ground, t_max, or
+ * a failure. sample (may be NULL) receives dense output every o->dt_out
+ * seconds, starting at t = 0 and including the end point.
+ * Returns FZ_OK when the flight ended (ground or t_max) and FZ_ESOLVER when
+ * the integration failed (res->end == FZ_END_FAILED, res->reason says why);
+ * FZ_EINPUT for bad options or state.
+ */
+fz_status fz_fly(fz_solver *s, const fz_flight_problem *p, const fz_state *s0,
+                 const fz_flight_opts *o, fz_sample_fn sample, void *user, fz_flight_result *res,
+                 fz_error *err);
+
+/** The right-hand side of MODEL.md sec. 5 for state y (14 components: the 13 of
+ *  fz_state in order r, v, q, w, then the accumulated rotation angle); dy out.
+ *  Exposed for tests and benchmarks. */
+void fz_flight_rhs(const fz_flight_problem *p, const fz_flight_opts *o, const double y[14],
+                   double dy[14]);
+
+#ifdef __cplusplus
+}
+#endif
+#endif

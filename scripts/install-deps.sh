@@ -1,0 +1,18 @@
+#!/bin/sh
+# Install the Debian packages fragzone needs, only those missing (apt-get update first).
+# Usage: scripts/install-deps.sh [--mpi]
+set -eu
+PKGS="build-essential pkg-config libsundials-dev libhdf5-dev hdf5-tools libconfig-dev \
+librandom123-dev libcriterion-dev python3-h5py python3-matplotlib python3-numpy \
+clang-format cppcheck"
+if [ "${1:-}" = "--mpi" ]; then PKGS="$PKGS openmpi-bin libopenmpi-dev"; fi
+missing=""
+for p in $PKGS; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing="$missing $p"
+done
+if [ -z "$missing" ]; then echo "install-deps: all packages present"; exit 0; fi
+SUDO=""
+[ "$(id -u)" -eq 0 ] || SUDO=sudo
+echo "install-deps: installing$missing"
+$SUDO apt-get update -q
+DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y --no-install-recommends $missing
