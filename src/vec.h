@@ -8,7 +8,9 @@
 static inline double fz_v3_dot(const double a[3], const double b[3]) {
   return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
 }
-static inline double fz_v3_norm(const double a[3]) { return sqrt(fz_v3_dot(a, a)); }
+static inline double fz_v3_norm(const double a[3]) {
+  return sqrt(fz_v3_dot(a, a));
+}
 static inline void fz_v3_cross(const double a[3], const double b[3], double out[3]) {
   const double x = a[1] * b[2] - a[2] * b[1];
   const double y = a[2] * b[0] - a[0] * b[2];
