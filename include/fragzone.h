@@ -83,7 +83,7 @@ typedef struct {
   double wind_to_deg;   /**< Direction the wind blows TOWARD, from +x toward +y [deg]. Default 0. */
   double wind_z_ref;    /**< Power law: reference height [m]. Default 10. */
   double wind_alpha;    /**< Power law: exponent. Default 0.14 (open terrain). */
-  double wind_z0;       /**< Power law: height below which the wind is held constant [m]. Default 1. */
+  double wind_z0; /**< Power law: height below which the wind is held constant [m]. Default 1. */
 } fz_atmosphere;
 
 /** Local air state. */
@@ -164,12 +164,12 @@ typedef struct {
   /** Surface-integral coefficients. K multiplies Cpmax on the windward side:
    *  K > 0 a constant; K <= 0 means "from the Cd table" (K(M) = 2 Cd(M)/Cpmax(M)). */
   double K;
-  double cpb;         /**< base pressure coefficient on the leeward side (<= 0). Default 0. */
-  double cf;          /**< skin friction coefficient on the windward side (>= 0). Default 0. */
-  fz_cd_table table;  /**< FRAGMENT: Cd_ref(M); POINT_MASS: Cd(M) (if n > 0). */
-  double cd_const;    /**< POINT_MASS with no table: constant Cd. Default 1.28 (TP-12). */
+  double cpb;          /**< base pressure coefficient on the leeward side (<= 0). Default 0. */
+  double cf;           /**< skin friction coefficient on the windward side (>= 0). Default 0. */
+  fz_cd_table table;   /**< FRAGMENT: Cd_ref(M); POINT_MASS: Cd(M) (if n > 0). */
+  double cd_const;     /**< POINT_MASS with no table: constant Cd. Default 1.28 (TP-12). */
   int pm_current_area; /**< POINT_MASS: 1 = use A(u), 0 = mean presented area S/4 (default). */
-  double gamma;       /**< ratio of specific heats. Default 1.4. */
+  double gamma;        /**< ratio of specific heats. Default 1.4. */
   /** Quadrature of the surface integral: n_mu Gauss-Legendre nodes in the cosine
    *  of the angle from the windward pole, n_lambda trapezoid nodes in azimuth.
    *  0, 0 (default) = chosen from the body's flatness to meet MODEL.md sec. 4. */
@@ -252,28 +252,28 @@ void fz_matrix_to_euler(const double R[9], double *psi, double *theta, double *p
 
 /** The 13-component state. */
 typedef struct {
-  double r[3];  /**< position, Earth frame [m] */
-  double v[3];  /**< velocity, Earth frame [m/s] */
-  double q[4];  /**< attitude quaternion, body to Earth (normalised on use) */
-  double w[3];  /**< body angular velocity [rad/s] */
+  double r[3]; /**< position, Earth frame [m] */
+  double v[3]; /**< velocity, Earth frame [m/s] */
+  double q[4]; /**< attitude quaternion, body to Earth (normalised on use) */
+  double w[3]; /**< body angular velocity [rad/s] */
 } fz_state;
 
 #define FZ_MAX_RINGS 64
 
 /** Solver and event settings. */
 typedef struct {
-  double g0;        /**< gravity [m/s^2]. Default 9.80665. */
-  double z_ground;  /**< ground plane height [m]. Default 0. */
-  double t_max;     /**< stop time [s]. Default 600. */
-  double rtol;      /**< CVODE relative tolerance. Default 1e-6. */
-  double atol_r;    /**< absolute tolerance on position [m]. Default 1e-4. */
-  double atol_v;    /**< on velocity [m/s]. Default 1e-4. */
-  double atol_q;    /**< on quaternion components. Default 1e-7. */
-  double atol_w;    /**< on angular velocity [rad/s]. Default 1e-4. */
-  long max_steps;   /**< maximum internal steps over the flight. Default 1000000. */
-  int max_order;    /**< Adams order limit (1 to 12). Default 12. */
-  double dt_out;    /**< interval of dense output samples [s]; 0 = none. Default 0. */
-  int n_rings;      /**< number of ring radii (horizontal distance from the start) */
+  double g0;                  /**< gravity [m/s^2]. Default 9.80665. */
+  double z_ground;            /**< ground plane height [m]. Default 0. */
+  double t_max;               /**< stop time [s]. Default 600. */
+  double rtol;                /**< CVODE relative tolerance. Default 1e-6. */
+  double atol_r;              /**< absolute tolerance on position [m]. Default 1e-4. */
+  double atol_v;              /**< on velocity [m/s]. Default 1e-4. */
+  double atol_q;              /**< on quaternion components. Default 1e-7. */
+  double atol_w;              /**< on angular velocity [rad/s]. Default 1e-4. */
+  long max_steps;             /**< maximum internal steps over the flight. Default 1000000. */
+  int max_order;              /**< Adams order limit (1 to 12). Default 12. */
+  double dt_out;              /**< interval of dense output samples [s]; 0 = none. Default 0. */
+  int n_rings;                /**< number of ring radii (horizontal distance from the start) */
   double rings[FZ_MAX_RINGS]; /**< ring radii [m], each > 0 */
 } fz_flight_opts;
 
@@ -282,19 +282,19 @@ fz_status fz_flight_opts_check(const fz_flight_opts *o, fz_error *err);
 
 /** One dense output sample (MODEL.md sec. 6). */
 typedef struct {
-  double t;                 /**< [s] */
-  double r[3], v[3];        /**< Earth frame [m], [m/s] */
-  double speed;             /**< |v| [m/s] (Earth frame) */
-  double mach;              /**< |v_rel| / a */
-  double psi, theta, phi;   /**< paper Euler angles Z-X-Z [rad] */
-  double alpha, beta, gamma;/**< paper absolute angles [rad]; beta unwrapped (continuous) */
-  double q[4];              /**< attitude quaternion */
-  double w[3];              /**< body angular velocity [rad/s] */
-  double omega;             /**< |w| [rad/s] */
-  double ke_trans, ke_rot;  /**< kinetic energies [J] */
-  double area;              /**< projected area A(u) [m^2] */
-  double cd;                /**< instantaneous Cd on A(u) */
-  double rotation;          /**< accumulated rotation angle integral |w| dt [rad] */
+  double t;                  /**< [s] */
+  double r[3], v[3];         /**< Earth frame [m], [m/s] */
+  double speed;              /**< |v| [m/s] (Earth frame) */
+  double mach;               /**< |v_rel| / a */
+  double psi, theta, phi;    /**< paper Euler angles Z-X-Z [rad] */
+  double alpha, beta, gamma; /**< paper absolute angles [rad]; beta unwrapped (continuous) */
+  double q[4];               /**< attitude quaternion */
+  double w[3];               /**< body angular velocity [rad/s] */
+  double omega;              /**< |w| [rad/s] */
+  double ke_trans, ke_rot;   /**< kinetic energies [J] */
+  double area;               /**< projected area A(u) [m^2] */
+  double cd;                 /**< instantaneous Cd on A(u) */
+  double rotation;           /**< accumulated rotation angle integral |w| dt [rad] */
 } fz_sample;
 
 /** Called for every dense output sample, in time order; return non-zero to abort. */
@@ -302,13 +302,13 @@ typedef int (*fz_sample_fn)(void *user, const fz_sample *s);
 
 /** First crossing of a ring radius. */
 typedef struct {
-  double radius;   /**< [m] */
-  int crossed;     /**< 0 if never reached */
-  double t;        /**< [s] */
-  double z;        /**< height at the crossing [m] */
-  double v[3];     /**< velocity [m/s] */
-  double speed;    /**< [m/s] */
-  double ke;       /**< translational kinetic energy [J] */
+  double radius; /**< [m] */
+  int crossed;   /**< 0 if never reached */
+  double t;      /**< [s] */
+  double z;      /**< height at the crossing [m] */
+  double v[3];   /**< velocity [m/s] */
+  double speed;  /**< [m/s] */
+  double ke;     /**< translational kinetic energy [J] */
 } fz_ring;
 
 typedef enum {
@@ -335,9 +335,9 @@ typedef struct {
   double impact_angle;     /**< angle of v below the horizontal at the end [rad] */
   int n_rings;
   fz_ring rings[FZ_MAX_RINGS];
-  long steps;              /**< CVODE internal steps */
-  long rhs_evals;          /**< right-hand-side evaluations */
-  double wall_s;           /**< wall-clock time of the flight [s] */
+  long steps;     /**< CVODE internal steps */
+  long rhs_evals; /**< right-hand-side evaluations */
+  double wall_s;  /**< wall-clock time of the flight [s] */
 } fz_flight_result;
 
 /** What is flown: a body, its aerodynamics and the air. Not owned. */
