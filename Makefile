@@ -97,7 +97,8 @@ bench: $(BENCH_BIN) $(PROG)
 demo: $(PROG)
 	mkdir -p out
 	$(PROG) sweep configs/paper-elevation-sweep.cfg -o out/elevation.h5
-	/usr/bin/python3 scripts/plot_trajectory.py out/elevation.h5 -o out/
+	$(PROG) sweep configs/paper-speed-sweep.cfg -o out/speed.h5
+	/usr/bin/python3 scripts/plot_trajectory.py out/elevation.h5 --speed out/speed.h5 -o out/
 
 deps:
 	bash scripts/install-deps.sh
