@@ -1,0 +1,111 @@
+/* cli.c -- helpers of the command-line layer. */
+#include "cli.h"
+
+#include <math.h>
+#include <stdarg.h>
+#include <stdlib.h>
+#include <string.h>
+
+int fz_cli_exit_code(fz_status st) {
+  return st == FZ_OK ? FZ_EXIT_OK : st == FZ_EINPUT ? FZ_EXIT_USAGE : FZ_EXIT_RUNTIME;
+}
+
+int fz_cli_fail(fz_status st, const fz_error *err) {
+  fprintf(stderr, "fragzone: %s\n", err->msg);
+  return fz_cli_exit_code(st);
+}
+
+int fz_cli_usage_error(const char *cmd, const char *fmt, ...) {
+  va_list ap;
+  fprintf(stderr, "fragzone %s: ", cmd);
+  va_start(ap, fmt);
+  vfprintf(stderr, fmt, ap);
+  va_end(ap);
+  fprintf(stderr, " (see 'fragzone %s --help')\n", cmd);
+  return FZ_EXIT_USAGE;
+}
+
+int fz_cli_parse_num(const char *s, double *out) {
+  char *end;
+  if (!s || !*s)
+    return -1;
+  double x = strtod(s, &end);
+  while (*end == ' ')
+    end++;
+  if (end == s || *end != '\0' || !isfinite(x))
+    return -1;
+  *out = x;
+  return 0;
+}
+
+int fz_cli_parse_vec(const char *s, double *out, int n) {
+  const char *p = s;
+  for (int i = 0; i < n; i++) {
+    char *end;
+    while (*p == ' ')
+      p++;
+    double x = strtod(p, &end);
+    if (end == p || !isfinite(x))
+      return -1;
+    out[i] = x;
+    while (*end == ' ')
+      end++;
+    if (i < n - 1) {
+      if (*end != ',')
+        return -1;
+      p = end + 1;
+    } else if (*end != '\0') {
+      return -1;
+    }
+  }
+  return 0;
+}
+
+void fz_json_num(FILE *f, double x) {
+  if (isfinite(x))
+    fprintf(f, "%.17g", x);
+  else
+    fputs("null", f);
+}
+
+void fz_json_vec(FILE *f, const double *x, int n) {
+  fputc('[', f);
+  for (int i = 0; i < n; i++) {
+    if (i)
+      fputs(", ", f);
+    fz_json_num(f, x[i]);
+  }
+  fputc(']', f);
+}
+
+void fz_json_str(FILE *f, const char *s) {
+  fputc('"', f);
+  for (; *s; s++) {
+    unsigned char ch = (unsigned char)*s;
+    if (ch == '"' || ch == '\\')
+      fprintf(f, "\\%c", ch);
+    else if (ch == '\n')
+      fputs("\\n", f);
+    else if (ch < 0x20)
+      fprintf(f, "\\u%04x", ch);
+    else
+      fputc(ch, f);
+  }
+  fputc('"', f);
+}
+
+char *fz_cli_join(int argc, char **argv) {
+  size_t n = 1;
+  for (int i = 0; i < argc; i++)
+    n += strlen(argv[i]) + 1;
+  char *s = malloc(n);
+  if (!s)
+    return NULL;
+  s[0] = '\0';
+  for (int i = 0; i < argc; i++) {
+    if (i)
+      strcat(s, " ");
+    strcat(s, argv[i]);
+  }
+  return s;
+}

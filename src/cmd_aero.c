@@ -1,0 +1,140 @@
+/*
+ * cmd_aero.c -- `fragzone aero`: force and moment on one ellipsoid in one
+ * state (MODEL.md sec. 4), as JSON. A window on the aerodynamics for checks
+ * against hand calculations and other codes.
+ */
+#include "cli.h"
+
+#include <string.h>
+
+static const char aero_help[] =
+    "usage: fragzone aero --semi-axes a,b,c --velocity vx,vy,vz [options]\n"
+    "\n"
+    "Aerodynamic force and moment on an ellipsoid (body axes), printed as JSON.\n"
+    "\n"
+    "  --semi-axes a,b,c     semi-axes along the body axes [m] (each > 0)\n"
+    "  --velocity vx,vy,vz   velocity of the body through the air, body axes [m/s]\n"
+    "  --omega wx,wy,wz      body angular velocity [rad/s] (default 0,0,0)\n"
+    "  --rho R               air density [kg/m^3] (default 1.225, >= 0)\n"
+    "  --sound A             speed of sound [m/s] (default 340.294, > 0)\n"
+    "  --model NAME          fragment | newtonian | point-mass | custom (default fragment)\n"
+    "  --quadrature NMU,NLAM surface-integral rule (default 0,0 = automatic)\n"
+    "\n"
+    "Output keys: force_body [N], moment_body [N m], area [m^2], cd, mach, cpmax, K,\n"
+    "model, quadrature, semi_axes, velocity, omega, rho, sound.\n";
+
+int fz_cmd_aero(int argc, char **argv) {
+  double ax[3] = {0}, V[3] = {0}, w[3] = {0}, rho = 1.225, sound = 340.294, quad[2] = {0, 0};
+  int have_ax = 0, have_v = 0;
+  const char *model_name = "fragment";
+  for (int i = 1; i < argc; i++) {
+    const char *a = argv[i];
+    if (strcmp(a, "--help") == 0 || strcmp(a, "-h") == 0) {
+      fputs(aero_help, stdout);
+      return FZ_EXIT_OK;
+    }
+    if (a[0] != '-' || a[1] != '-')
+      return fz_cli_usage_error("aero", "unexpected argument '%s'", a);
+    static const char *const known[] = {"--semi-axes", "--velocity", "--omega",      "--rho",
+                                        "--sound",     "--model",    "--quadrature", NULL};
+    int found = 0;
+    for (const char *const *k = known; *k; k++)
+      found |= strcmp(a, *k) == 0;
+    if (!found)
+      return fz_cli_usage_error("aero", "unknown option '%s'", a);
+    if (i + 1 >= argc)
+      return fz_cli_usage_error("aero", "%s needs a value", a);
+    const char *v = argv[++i];
+    if (strcmp(a, "--semi-axes") == 0) {
+      if (fz_cli_parse_vec(v, ax, 3) != 0)
+        return fz_cli_usage_error("aero", "--semi-axes '%s': expected 3 numbers a,b,c [m]", v);
+      if (!(ax[0] > 0 && ax[1] > 0 && ax[2] > 0))
+        return fz_cli_usage_error("aero", "--semi-axes '%s': each semi-axis must be > 0 [m]", v);
+      have_ax = 1;
+    } else if (strcmp(a, "--velocity") == 0) {
+      if (fz_cli_parse_vec(v, V, 3) != 0)
+        return fz_cli_usage_error("aero", "--velocity '%s': expected 3 numbers vx,vy,vz [m/s]", v);
+      have_v = 1;
+    } else if (strcmp(a, "--omega") == 0) {
+      if (fz_cli_parse_vec(v, w, 3) != 0)
+        return fz_cli_usage_error("aero", "--omega '%s': expected 3 numbers wx,wy,wz [rad/s]", v);
+    } else if (strcmp(a, "--rho") == 0) {
+      if (fz_cli_parse_num(v, &rho) != 0 || rho < 0)
+        return fz_cli_usage_error("aero", "--rho '%s': expected a number >= 0 [kg/m^3]", v);
+    } else if (strcmp(a, "--sound") == 0) {
+      if (fz_cli_parse_num(v, &sound) != 0 || !(sound > 0))
+        return fz_cli_usage_error("aero", "--sound '%s': expected a number > 0 [m/s]", v);
+    } else if (strcmp(a, "--model") == 0) {
+      model_name = v;
+    } else { /* --quadrature */
+      if (fz_cli_parse_vec(v, quad, 2) != 0 || quad[0] < 0 || quad[1] < 0 || quad[0] > 4096 ||
+          quad[1] > 4096 || quad[0] != (int)quad[0] || quad[1] != (int)quad[1])
+        return fz_cli_usage_error(
+            "aero", "--quadrature '%s': expected 2 integers NMU,NLAM in [0, 4096] (0,0 = auto)", v);
+    }
+  }
+  if (!have_ax)
+    return fz_cli_usage_error("aero", "--semi-axes a,b,c is required");
+  if (!have_v)
+    return fz_cli_usage_error("aero", "--velocity vx,vy,vz is required");
+
+  fz_error err;
+  fz_aero_preset preset;
+  if (fz_aero_preset_parse(model_name, &preset, &err) != FZ_OK)
+    return fz_cli_usage_error(
+        "aero", "--model '%s': must be one of fragment, newtonian, point-mass, custom", model_name);
+  fz_aero_model model;
+  fz_aero_model_preset(&model, preset);
+  model.n_mu = (int)quad[0];
+  model.n_lambda = (int)quad[1];
+  fz_status st = fz_aero_model_check(&model, &err);
+  if (st != FZ_OK)
+    return fz_cli_fail(st, &err);
+  fz_body body;
+  /* mass does not enter the aerodynamics; steel density keeps fz_body_init's checks happy */
+  st = fz_body_init(&body, ax[0], ax[1], ax[2], 0.0, 7850.0, NULL, &err);
+  if (st != FZ_OK)
+    return fz_cli_fail(st, &err);
+  fz_aero *aero = fz_aero_create(&model, &body, &err);
+  if (!aero)
+    return fz_cli_fail(FZ_EINPUT, &err);
+  fz_aero_result r;
+  fz_aero_eval(aero, V, w, rho, sound, &r);
+  int n_mu, n_lam;
+  fz_aero_rule(aero, &n_mu, &n_lam);
+  fz_aero_free(aero);
+
+  FILE *f = stdout;
+  fputs("{\"force_body\": ", f);
+  fz_json_vec(f, r.F, 3);
+  fputs(", \"moment_body\": ", f);
+  fz_json_vec(f, r.M, 3);
+  fputs(", \"area\": ", f);
+  fz_json_num(f, r.area);
+  fputs(", \"cd\": ", f);
+  fz_json_num(f, r.cd);
+  fputs(", \"mach\": ", f);
+  fz_json_num(f, r.mach);
+  fputs(", \"cpmax\": ", f);
+  fz_json_num(f, r.cpmax);
+  fputs(", \"K\": ", f);
+  fz_json_num(f, r.K);
+  fputs(", \"model\": ", f);
+  fz_json_str(f, fz_aero_preset_name(preset));
+  fprintf(f, ", \"quadrature\": [%d, %d], \"semi_axes\": ", n_mu, n_lam);
+  fz_json_vec(f, ax, 3);
+  fputs(", \"velocity\": ", f);
+  fz_json_vec(f, V, 3);
+  fputs(", \"omega\": ", f);
+  fz_json_vec(f, w, 3);
+  fputs(", \"rho\": ", f);
+  fz_json_num(f, rho);
+  fputs(", \"sound\": ", f);
+  fz_json_num(f, sound);
+  fputs("}\n", f);
+  if (fflush(f) != 0 || ferror(f)) {
+    fprintf(stderr, "fragzone aero: error writing to stdout\n");
+    return FZ_EXIT_RUNTIME;
+  }
+  return FZ_EXIT_OK;
+}

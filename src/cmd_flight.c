@@ -1,0 +1,799 @@
+/*
+ * cmd_flight.c -- `fragzone trajectory` and `fragzone sweep`: one fragment's
+ * 6DOF flight (MODEL.md sec. 5-6), or the same fragment over a list of
+ * values of one config key, with the time series and the impact summary in
+ * HDF5, CSV, text or JSON.
+ *
+ * Both commands check everything (arguments, config, every sweep value)
+ * before the first flight, so bad input exits 2 without writing a file.
+ * Output files are written to temporaries and renamed at the very end.
+ */
+#include "cli.h"
+#include "config.h"
+#include "csvout.h"
+#include "h5out.h"
+
+#include <math.h>
+#include <stddef.h>
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
+
+#define MAX_OVERRIDES 256
+static const double rad2deg = 57.295779513082320876798;
+
+/* ------------------------------------------------------------------ */
+/* Arguments                                                           */
+/* ------------------------------------------------------------------ */
+
+typedef struct {
+  const char *config;
+  const char *h5;
+  const char *csv;
+  int json;
+  int n_ov;
+  fz_override ov[MAX_OVERRIDES];
+  char ov_path[MAX_OVERRIDES][96];
+} flight_args;
+
+static const char trajectory_help[] =
+    "usage: fragzone trajectory CONFIG [-o out.h5] [--csv out.csv] [--json] [--set "
+    "g.key=value]...\n"
+    "\n"
+    "Fly one fragment in six degrees of freedom until it lands (or solver.t_max).\n"
+    "\n"
+    "  CONFIG               scenario file (libconfig; keys in docs/config.md)\n"
+    "  -o, --output FILE    HDF5 file: root attributes, /trajectory time series every\n"
+    "                       output.dt, /summary (impact values and /summary/rings)\n"
+    "  --csv FILE           the time series as CSV (header names columns with units)\n"
+    "  --json               print the impact summary as one JSON object\n"
+    "  --set group.key=val  override a config setting (repeatable), e.g.\n"
+    "                       --set launch.elevation_deg=30 --set aero.model=newtonian\n"
+    "\n"
+    "Exit status: 0 done, 2 bad usage or input (nothing written), 1 runtime failure\n"
+    "(e.g. the integration failed: the message gives CVODE's reason).\n";
+
+static const char sweep_help[] =
+    "usage: fragzone sweep CONFIG [-o out.h5] [--csv out.csv] [--json] [--set g.key=value]...\n"
+    "\n"
+    "Fly the config's fragment once for each value of sweep.values, applied to the key\n"
+    "sweep.parameter (e.g. \"launch.elevation_deg\") exactly like --set.\n"
+    "\n"
+    "  -o, --output FILE    HDF5 file: /sweep/values, /sweep/summary/<key> (one array per\n"
+    "                       summary key), /runs/NNN (attribute value, /summary and, when\n"
+    "                       sweep.save_series is true, /trajectory)\n"
+    "  --csv FILE           the summary table as CSV\n"
+    "  --json               print a JSON array of {\"value\": v, summary keys...}\n"
+    "  --set group.key=val  override a config setting (repeatable)\n"
+    "\n"
+    "Exit status: 0 done, 2 bad usage or input (nothing written), 1 runtime failure\n"
+    "(any flight failed; its summary says why).\n";
+
+/* Returns -1 to continue, or an exit status (help or a usage error). */
+static int parse_args(const char *cmd, const char *help, int argc, char **argv, flight_args *a) {
+  memset(a, 0, sizeof *a);
+  for (int i = 1; i < argc; i++) {
+    const char *s = argv[i];
+    const char *val = NULL;
+    if (strcmp(s, "--help") == 0 || strcmp(s, "-h") == 0) {
+      fputs(help, stdout);
+      return FZ_EXIT_OK;
+    }
+    if (strcmp(s, "--json") == 0) {
+      a->json = 1;
+      continue;
+    }
+    if (s[0] != '-' || s[1] == '\0') {
+      if (a->config)
+        return fz_cli_usage_error(cmd, "unexpected argument '%s' (one CONFIG only)", s);
+      a->config = s;
+      continue;
+    }
+    /* options with a value: "--opt value" or "--opt=value" */
+    const char *names[] = {"-o", "--output", "--csv", "--set"};
+    int which = -1;
+    for (int k = 0; k < 4; k++) {
+      size_t n = strlen(names[k]);
+      if (strcmp(s, names[k]) == 0) {
+        which = k;
+        if (i + 1 >= argc)
+          return fz_cli_usage_error(cmd, "%s needs a value", s);
+        val = argv[++i];
+      } else if (strncmp(s, names[k], n) == 0 && s[n] == '=' && k > 0) {
+        which = k;
+        val = s + n + 1;
+      }
+      if (which >= 0)
+        break;
+    }
+    if (which < 0)
+      return fz_cli_usage_error(cmd, "unknown option '%s'", s);
+    if (which <= 1) {
+      a->h5 = val;
+    } else if (which == 2) {
+      a->csv = val;
+    } else {
+      if (a->n_ov >= MAX_OVERRIDES)
+        return fz_cli_usage_error(cmd, "more than %d --set options", MAX_OVERRIDES);
+      fz_error err;
+      if (fz_override_parse(val, a->ov_path[a->n_ov], sizeof a->ov_path[a->n_ov], &a->ov[a->n_ov],
+                            &err) != FZ_OK)
+        return fz_cli_usage_error(cmd, "%s", err.msg);
+      a->n_ov++;
+    }
+  }
+  if (!a->config)
+    return fz_cli_usage_error(cmd, "missing CONFIG (a scenario file such as "
+                                   "configs/paper-fragment.cfg)");
+  if (a->h5 && a->csv && strcmp(a->h5, a->csv) == 0)
+    return fz_cli_usage_error(cmd, "-o and --csv name the same file '%s'", a->h5);
+  if ((a->h5 && !*a->h5) || (a->csv && !*a->csv))
+    return fz_cli_usage_error(cmd, "an output file name is empty");
+  /* a wrong output directory is bad usage, found before a possibly long run, not after it */
+  const char *outs[2] = {a->h5, a->csv};
+  for (int k = 0; k < 2; k++) {
+    if (!outs[k])
+      continue;
+    char d[4096];
+    snprintf(d, sizeof d, "%s", outs[k]);
+    char *slash = strrchr(d, '/');
+    if (slash)
+      slash[slash == d ? 1 : 0] = '\0';
+    else
+      snprintf(d, sizeof d, ".");
+    if (access(d, W_OK | X_OK) != 0)
+      return fz_cli_usage_error(cmd, "%s %s: the directory '%s' does not exist or is not writable",
+                                k ? "--csv" : "-o", outs[k], d);
+  }
+  return -1;
+}
+
+/* ------------------------------------------------------------------ */
+/* Time series                                                         */
+/* ------------------------------------------------------------------ */
+
+typedef struct {
+  fz_sample *s;
+  size_t n, cap;
+  int oom;
+} series;
+
+static int collect(void *user, const fz_sample *smp) {
+  series *se = user;
+  if (se->n == se->cap) {
+    size_t cap = se->cap ? 2 * se->cap : 1024;
+    fz_sample *p = realloc(se->s, cap * sizeof *p);
+    if (!p) {
+      se->oom = 1;
+      return 1; /* abort the flight: the caller reports out of memory */
+    }
+    se->s = p;
+    se->cap = cap;
+  }
+  se->s[se->n++] = *smp;
+  return 0;
+}
+
+/* One column of the series: HDF5 name, units, CSV header, meaning, field. */
+typedef struct {
+  const char *name, *units, *csv, *desc;
+  size_t off;
+} column;
+
+#define COL(name, field, units, csv, desc)                                                         \
+  { name, units, csv, desc, offsetof(fz_sample, field) }
+static const column columns[] = {
+    COL("t", t, "s", "t_s", "time since launch"),
+    COL("x", r[0], "m", "x_m", "position x (Earth frame, horizontal)"),
+    COL("y", r[1], "m", "y_m", "position y (Earth frame, horizontal)"),
+    COL("z", r[2], "m", "z_m", "position z (Earth frame, up)"),
+    COL("vx", v[0], "m/s", "vx_m_s", "velocity x (Earth frame)"),
+    COL("vy", v[1], "m/s", "vy_m_s", "velocity y (Earth frame)"),
+    COL("vz", v[2], "m/s", "vz_m_s", "velocity z (Earth frame)"),
+    COL("speed", speed, "m/s", "speed_m_s", "speed |v| (Earth frame)"),
+    COL("mach", mach, "1", "mach", "Mach number of the air-relative velocity"),
+    COL("psi", psi, "rad", "psi_rad", "Euler angle psi, R = Rz(psi) Rx(theta) Rz(phi) (eq. 42-44)"),
+    COL("theta", theta, "rad", "theta_rad", "Euler angle theta in [0, pi] (eq. 42-44)"),
+    COL("phi", phi, "rad", "phi_rad", "Euler angle phi (eq. 42-44)"),
+    COL("alpha", alpha, "rad", "alpha_rad",
+        "absolute angle alpha, R = Rz(gamma) Ry(beta) Rx(alpha)"),
+    COL("beta", beta, "rad", "beta_rad", "absolute angle beta, unwrapped (continuous)"),
+    COL("gamma", gamma, "rad", "gamma_rad", "absolute angle gamma"),
+    COL("q0", q[0], "1", "q0", "attitude quaternion, scalar part (body to Earth)"),
+    COL("q1", q[1], "1", "q1", "attitude quaternion, x part"),
+    COL("q2", q[2], "1", "q2", "attitude quaternion, y part"),
+    COL("q3", q[3], "1", "q3", "attitude quaternion, z part"),
+    COL("wx", w[0], "rad/s", "wx_rad_s", "angular velocity about body axis xi (semi-axis a)"),
+    COL("wy", w[1], "rad/s", "wy_rad_s", "angular velocity about body axis eta (semi-axis b)"),
+    COL("wz", w[2], "rad/s", "wz_rad_s", "angular velocity about body axis zeta (semi-axis c)"),
+    COL("omega", omega, "rad/s", "omega_rad_s", "magnitude of the angular velocity"),
+    COL("ke_trans", ke_trans, "J", "ke_trans_J", "translational kinetic energy m |v|^2 / 2"),
+    COL("ke_rot", ke_rot, "J", "ke_rot_J", "rotational kinetic energy omega . I omega / 2"),
+    COL("area", area, "m^2", "area_m2", "projected area normal to the air-relative velocity"),
+    COL("cd", cd, "1", "cd", "instantaneous drag coefficient on the projected area"),
+    COL("rotation", rotation, "rad", "rotation_rad",
+        "accumulated rotation angle, integral |omega| dt"),
+};
+#define N_COLUMNS (sizeof columns / sizeof columns[0])
+
+static double field(const fz_sample *s, const column *c) {
+  double x;
+  memcpy(&x, (const char *)s + c->off, sizeof x);
+  return x;
+}
+
+static fz_status write_series_h5(hid_t loc, const series *se, fz_error *err) {
+  hid_t g;
+  fz_status st = fz_h5_group(loc, "trajectory", &g, err);
+  if (st != FZ_OK)
+    return st;
+  double *buf = malloc((se->n ? se->n : 1) * sizeof *buf);
+  if (!buf) {
+    H5Gclose(g);
+    return fz_error_set(err, FZ_ENOMEM, "out of memory writing the time series");
+  }
+  for (size_t c = 0; c < N_COLUMNS && st == FZ_OK; c++) {
+    for (size_t i = 0; i < se->n; i++)
+      buf[i] = field(&se->s[i], &columns[c]);
+    st = fz_h5_vec(g, columns[c].name, buf, se->n, columns[c].units, columns[c].desc, err);
+  }
+  free(buf);
+  H5Gclose(g);
+  return st;
+}
+
+static void write_series_csv(fz_csv_file *f, const series *se) {
+  for (size_t c = 0; c < N_COLUMNS; c++)
+    fprintf(f->f, "%s%c", columns[c].csv, c + 1 < N_COLUMNS ? ',' : '\n');
+  for (size_t i = 0; i < se->n; i++)
+    for (size_t c = 0; c < N_COLUMNS; c++)
+      fz_csv_num(f, field(&se->s[i], &columns[c]), c + 1 == N_COLUMNS);
+}
+
+/* ------------------------------------------------------------------ */
+/* Impact summary                                                      */
+/* ------------------------------------------------------------------ */
+
+enum {
+  S_TIME,
+  S_X,
+  S_Y,
+  S_Z,
+  S_RANGE,
+  S_SPEED,
+  S_KE_TRANS,
+  S_KE_ROT,
+  S_OMEGA,
+  S_REVOLUTIONS,
+  S_APEX,
+  S_VMIN,
+  S_IMPACT_ANGLE,
+  S_STEPS,
+  S_RHS_EVALS,
+  S_WALL,
+  N_SUMMARY
+};
+
+typedef struct {
+  const char *name, *units, *csv, *desc;
+} summary_key;
+
+static const summary_key summary_keys[N_SUMMARY] = {
+    {"time", "s", "time_s", "time of flight (to the ground, t_max or the failure)"},
+    {"x", "m", "x_m", "final position x"},
+    {"y", "m", "y_m", "final position y (drift across the launch plane when azimuth is 0)"},
+    {"z", "m", "z_m", "final position z"},
+    {"range", "m", "range_m", "horizontal distance from the start point at the end"},
+    {"speed", "m/s", "speed_m_s", "final speed |v|"},
+    {"ke_trans", "J", "ke_trans_J", "final translational kinetic energy"},
+    {"ke_rot", "J", "ke_rot_J", "final rotational kinetic energy"},
+    {"omega", "rad/s", "omega_rad_s", "final magnitude of the angular velocity"},
+    {"revolutions", "1", "revolutions", "accumulated rotation angle / (2 pi)"},
+    {"apex", "m", "apex_m", "maximum height z over the flight"},
+    {"vmin", "m/s", "vmin_m_s", "minimum speed over the flight"},
+    {"impact_angle_deg", "degrees", "impact_angle_deg",
+     "angle of the final velocity below the horizontal"},
+    {"steps", "1", "steps", "CVODE internal steps"},
+    {"rhs_evals", "1", "rhs_evals", "right-hand-side evaluations"},
+    {"wall_s", "s", "wall_s", "wall-clock time of the flight"},
+};
+
+static void summary_values(const fz_flight_result *r, double v[N_SUMMARY]) {
+  v[S_TIME] = r->t;
+  v[S_X] = r->final.r[0];
+  v[S_Y] = r->final.r[1];
+  v[S_Z] = r->final.r[2];
+  v[S_RANGE] = r->range;
+  v[S_SPEED] = r->speed;
+  v[S_KE_TRANS] = r->ke_trans;
+  v[S_KE_ROT] = r->ke_rot;
+  v[S_OMEGA] = r->omega;
+  v[S_REVOLUTIONS] = r->revolutions;
+  v[S_APEX] = r->apex;
+  v[S_VMIN] = r->vmin;
+  v[S_IMPACT_ANGLE] = r->impact_angle * rad2deg;
+  v[S_STEPS] = (double)r->steps;
+  v[S_RHS_EVALS] = (double)r->rhs_evals;
+  v[S_WALL] = r->wall_s;
+}
+
+static const char *end_name(fz_end e) {
+  return e == FZ_END_GROUND ? "ground" : e == FZ_END_TMAX ? "t_max" : "failed";
+}
+
+/* The keys of the JSON summary (after any leading keys the caller printed). */
+static void summary_json(FILE *f, const fz_flight_result *r) {
+  double v[N_SUMMARY];
+  summary_values(r, v);
+  for (int k = 0; k < N_SUMMARY; k++) {
+    fprintf(f, "%s\"%s\": ", k ? ", " : "", summary_keys[k].name);
+    if (k == S_STEPS || k == S_RHS_EVALS)
+      fprintf(f, "%ld", k == S_STEPS ? r->steps : r->rhs_evals);
+    else
+      fz_json_num(f, v[k]);
+  }
+  fputs(", \"rings\": [", f);
+  int first = 1;
+  for (int i = 0; i < r->n_rings; i++) {
+    const fz_ring *g = &r->rings[i];
+    if (!g->crossed)
+      continue;
+    fputs(first ? "{\"radius\": " : ", {\"radius\": ", f);
+    first = 0;
+    fz_json_num(f, g->radius);
+    fputs(", \"t\": ", f);
+    fz_json_num(f, g->t);
+    fputs(", \"z\": ", f);
+    fz_json_num(f, g->z);
+    fputs(", \"speed\": ", f);
+    fz_json_num(f, g->speed);
+    fputs(", \"ke\": ", f);
+    fz_json_num(f, g->ke);
+    fputc('}', f);
+  }
+  fputs("], \"end\": ", f);
+  fz_json_str(f, end_name(r->end));
+  fputs(", \"reason\": ", f);
+  fz_json_str(f, r->end == FZ_END_FAILED ? r->reason : "");
+}
+
+static void summary_text(FILE *f, const char *config, const fz_flight_result *r) {
+  fprintf(f, "fragzone trajectory: %s\n", config);
+  fprintf(f, "  end               %s at t = %.4f s%s%s\n", end_name(r->end), r->t,
+          r->end == FZ_END_FAILED ? ": " : "", r->end == FZ_END_FAILED ? r->reason : "");
+  fprintf(f, "  final position    x = %.3f m, y = %.3f m, z = %.3f m\n", r->final.r[0],
+          r->final.r[1], r->final.r[2]);
+  fprintf(f, "  range             %.3f m\n", r->range);
+  fprintf(f, "  speed             %.3f m/s (minimum over the flight %.3f m/s)\n", r->speed,
+          r->vmin);
+  fprintf(f, "  kinetic energy    %.4g J translational, %.4g J rotational\n", r->ke_trans,
+          r->ke_rot);
+  fprintf(f, "  angular velocity  %.3f rad/s, %.2f revolutions in flight\n", r->omega,
+          r->revolutions);
+  fprintf(f, "  apex              %.3f m\n", r->apex);
+  fprintf(f, "  impact angle      %.3f deg below the horizontal\n", r->impact_angle * rad2deg);
+  for (int i = 0; i < r->n_rings; i++) {
+    const fz_ring *g = &r->rings[i];
+    if (g->crossed)
+      fprintf(f, "  ring %8.1f m   t = %.4f s, z = %.3f m, speed %.3f m/s, ke %.4g J\n", g->radius,
+              g->t, g->z, g->speed, g->ke);
+    else
+      fprintf(f, "  ring %8.1f m   not reached\n", g->radius);
+  }
+  fprintf(f, "  solver            %ld steps, %ld rhs evaluations, %.3f s wall\n", r->steps,
+          r->rhs_evals, r->wall_s);
+}
+
+static fz_status write_summary_h5(hid_t loc, const fz_flight_result *r, fz_error *err) {
+  hid_t g, gr;
+  double v[N_SUMMARY];
+  fz_status st = fz_h5_group(loc, "summary", &g, err);
+  if (st != FZ_OK)
+    return st;
+  summary_values(r, v);
+  for (int k = 0; k < N_SUMMARY && st == FZ_OK; k++)
+    st = fz_h5_scalar(g, summary_keys[k].name, v[k], summary_keys[k].units, summary_keys[k].desc,
+                      err);
+  if (st == FZ_OK)
+    st = fz_h5_string(g, "end", end_name(r->end), "how the flight ended: ground, t_max or failed",
+                      err);
+  if (st == FZ_OK)
+    st = fz_h5_string(g, "reason", r->end == FZ_END_FAILED ? r->reason : "",
+                      "the solver's reason when the flight failed", err);
+  if (st == FZ_OK && (st = fz_h5_group(g, "rings", &gr, err)) == FZ_OK) {
+    size_t n = (size_t)r->n_rings;
+    double cols[5][FZ_MAX_RINGS];
+    int crossed[FZ_MAX_RINGS];
+    for (size_t i = 0; i < n; i++) {
+      const fz_ring *ring = &r->rings[i];
+      crossed[i] = ring->crossed;
+      /* values of rings never reached are NaN, not zeros that look like data */
+      cols[0][i] = ring->radius;
+      cols[1][i] = ring->crossed ? ring->t : NAN;
+      cols[2][i] = ring->crossed ? ring->z : NAN;
+      cols[3][i] = ring->crossed ? ring->speed : NAN;
+      cols[4][i] = ring->crossed ? ring->ke : NAN;
+    }
+    static const char *const names[5] = {"radius", "t", "z", "speed", "ke"};
+    static const char *const units[5] = {"m", "s", "m", "m/s", "J"};
+    static const char *const descs[5] = {
+        "ring radius (horizontal distance from the start)", "time of the first crossing",
+        "height at the first crossing", "speed at the first crossing",
+        "translational kinetic energy at the first crossing"};
+    st = fz_h5_ivec(gr, "crossed", crossed, n, "1", "1 if the ring was reached, else 0", err);
+    for (int c = 0; c < 5 && st == FZ_OK; c++)
+      st = fz_h5_vec(gr, names[c], cols[c], n, units[c], descs[c], err);
+    H5Gclose(gr);
+  }
+  H5Gclose(g);
+  return st;
+}
+
+/* ------------------------------------------------------------------ */
+/* One flight                                                          */
+/* ------------------------------------------------------------------ */
+
+/* Fly rc; se (may be NULL) receives the samples. Returns FZ_OK, FZ_ESOLVER
+ * (res says why) or another error in err. */
+static fz_status fly(fz_solver *solver, const fz_run_config *rc, series *se, fz_flight_result *res,
+                     fz_error *err) {
+  fz_aero *aero = fz_aero_create(&rc->aero, &rc->body, err);
+  if (!aero)
+    return FZ_EINPUT;
+  fz_flight_problem p = {.body = &rc->body, .aero = aero, .atm = &rc->atm};
+  fz_status st = fz_fly(solver, &p, &rc->s0, &rc->opts, se ? collect : NULL, se, res, err);
+  fz_aero_free(aero);
+  if (se && se->oom)
+    return fz_error_set(err, FZ_ENOMEM, "out of memory storing the time series");
+  return st;
+}
+
+/* ------------------------------------------------------------------ */
+/* trajectory                                                          */
+/* ------------------------------------------------------------------ */
+
+int fz_cmd_trajectory(int argc, char **argv, const char *command_line) {
+  flight_args a;
+  int rc_exit = parse_args("trajectory", trajectory_help, argc, argv, &a);
+  if (rc_exit >= 0)
+    return rc_exit;
+  fz_error err;
+  fz_config *cfg;
+  fz_status st = fz_config_load(a.config, a.ov, a.n_ov, &cfg, &err);
+  if (st != FZ_OK)
+    return fz_cli_fail(st, &err);
+  fz_run_config rc;
+  st = fz_run_config_build(cfg, &rc, &err);
+  if (st != FZ_OK) {
+    fz_config_free(cfg);
+    return fz_cli_fail(st, &err);
+  }
+  fz_solver *solver = fz_solver_create(&err);
+  if (!solver) {
+    fz_run_config_free(&rc);
+    fz_config_free(cfg);
+    return fz_cli_fail(FZ_EINTERNAL, &err);
+  }
+  series se = {0};
+  fz_flight_result res;
+  st = fly(solver, &rc, (a.h5 || a.csv) ? &se : NULL, &res, &err);
+  fz_solver_free(solver);
+  int exit_code = FZ_EXIT_OK;
+  if (st == FZ_ESOLVER) {
+    fprintf(stderr, "fragzone trajectory: %s: the integration failed: %s\n", a.config,
+            res.reason[0] ? res.reason : err.msg);
+    exit_code = FZ_EXIT_RUNTIME;
+  } else if (st != FZ_OK) {
+    fprintf(stderr, "fragzone trajectory: %s: %s\n", a.config, err.msg);
+    exit_code = fz_cli_exit_code(st);
+  }
+  /* outputs only for a finished flight: a failed one must not leave a file that looks complete */
+  if (exit_code == FZ_EXIT_OK && a.h5) {
+    fz_h5_file h5;
+    st = fz_h5_create(&h5, a.h5, &err);
+    if (st == FZ_OK)
+      st = fz_h5_root_attrs(&h5, fz_config_text(cfg), command_line, &err);
+    if (st == FZ_OK)
+      st = fz_h5_attr_double(h5.file, "/", "wall_s", res.wall_s, &err);
+    if (st == FZ_OK)
+      st = write_series_h5(h5.file, &se, &err);
+    if (st == FZ_OK)
+      st = write_summary_h5(h5.file, &res, &err);
+    if (st == FZ_OK)
+      st = fz_h5_commit(&h5, &err);
+    else
+      fz_h5_abort(&h5);
+    if (st != FZ_OK)
+      exit_code = fz_cli_fail(st, &err);
+  }
+  if (exit_code == FZ_EXIT_OK && a.csv) {
+    fz_csv_file csv;
+    st = fz_csv_open(&csv, a.csv, &err);
+    if (st == FZ_OK) {
+      write_series_csv(&csv, &se);
+      st = fz_csv_commit(&csv, &err);
+    }
+    if (st != FZ_OK)
+      exit_code = fz_cli_fail(st, &err);
+  }
+  if (exit_code == FZ_EXIT_OK) {
+    if (a.json) {
+      fputc('{', stdout);
+      summary_json(stdout, &res);
+      fputs("}\n", stdout);
+    } else {
+      summary_text(stdout, a.config, &res);
+    }
+  }
+  free(se.s);
+  fz_run_config_free(&rc);
+  fz_config_free(cfg);
+  return exit_code;
+}
+
+/* ------------------------------------------------------------------ */
+/* sweep                                                               */
+/* ------------------------------------------------------------------ */
+
+/* A sweep value as JSON: numbers as numbers, libconfig lists as arrays. */
+static void value_json(FILE *f, const char *text) {
+  double x;
+  if (fz_cli_parse_num(text, &x) == 0) {
+    fz_json_num(f, x);
+    return;
+  }
+  if (text[0] == '"') {
+    fputs(text, f); /* libconfig's string escapes are JSON's for \" and \\ */
+    return;
+  }
+  for (const char *p = text; *p; p++) {
+    if (*p == '(')
+      fputc('[', f);
+    else if (*p == ')')
+      fputc(']', f);
+    else if (*p == 'L' && p > text && p[-1] >= '0' && p[-1] <= '9')
+      continue; /* 64-bit integer suffix */
+    else
+      fputc(*p, f);
+  }
+}
+
+static const int sweep_table[] = {S_RANGE,       S_TIME,  S_APEX, S_SPEED, S_KE_TRANS,
+                                  S_REVOLUTIONS, S_OMEGA, S_Y,    S_VMIN};
+#define N_SWEEP_TABLE (sizeof sweep_table / sizeof sweep_table[0])
+
+static fz_status write_sweep_h5(const char *path, const fz_config *cfg, const char *command_line,
+                                const fz_run_config *base, fz_run_config *runs,
+                                fz_flight_result *res, series *ser, double wall, fz_error *err) {
+  fz_h5_file h5;
+  int n = base->n_sweep;
+  fz_status st = fz_h5_create(&h5, path, err);
+  if (st != FZ_OK)
+    return st;
+  hid_t gs = H5I_INVALID_HID, gsum = H5I_INVALID_HID;
+  double *col = malloc((size_t)n * sizeof *col);
+  int *icol = malloc((size_t)n * sizeof *icol);
+  const char **texts = malloc((size_t)n * sizeof *texts);
+  if (!col || !icol || !texts)
+    st = fz_error_set(err, FZ_ENOMEM, "out of memory");
+  if (st == FZ_OK)
+    st = fz_h5_root_attrs(&h5, fz_config_text(cfg), command_line, err);
+  if (st == FZ_OK)
+    st = fz_h5_attr_string(h5.file, "/", "sweep_parameter", base->sweep_parameter, err);
+  if (st == FZ_OK)
+    st = fz_h5_attr_double(h5.file, "/", "wall_s", wall, err);
+  if (st == FZ_OK)
+    st = fz_h5_group(h5.file, "sweep", &gs, err);
+  if (st == FZ_OK) {
+    int numeric = 1;
+    for (int i = 0; i < n; i++) {
+      texts[i] = base->sweep_values[i];
+      if (fz_cli_parse_num(texts[i], &col[i]) != 0)
+        numeric = 0;
+    }
+    char desc[160];
+    snprintf(desc, sizeof desc, "values of %s, one flight each", base->sweep_parameter);
+    /* the unit is the parameter's; the schema's unit string says it for humans */
+    st = numeric ? fz_h5_vec(gs, "values", col, (size_t)n, "see sweep_parameter", desc, err)
+                 : fz_h5_strings(gs, "values", texts, (size_t)n, "see sweep_parameter", desc, err);
+  }
+  if (st == FZ_OK)
+    st = fz_h5_group(gs, "summary", &gsum, err);
+  for (int k = 0; k < N_SUMMARY && st == FZ_OK; k++) {
+    for (int i = 0; i < n; i++) {
+      double v[N_SUMMARY];
+      summary_values(&res[i], v);
+      col[i] = v[k];
+    }
+    st = fz_h5_vec(gsum, summary_keys[k].name, col, (size_t)n, summary_keys[k].units,
+                   summary_keys[k].desc, err);
+  }
+  if (st == FZ_OK) {
+    for (int i = 0; i < n; i++)
+      icol[i] = (int)res[i].end;
+    st = fz_h5_ivec(gsum, "end", icol, (size_t)n, "1",
+                    "how each flight ended: 0 ground, 1 t_max, 2 failed", err);
+  }
+  for (int i = 0; i < n && st == FZ_OK; i++) {
+    char name[32];
+    hid_t gr;
+    snprintf(name, sizeof name, "runs/%03d", i);
+    if ((st = fz_h5_group(h5.file, name, &gr, err)) != FZ_OK)
+      break;
+    st = fz_h5_attr_string(gr, ".", "value", base->sweep_values[i], err);
+    if (st == FZ_OK)
+      st = write_summary_h5(gr, &res[i], err);
+    if (st == FZ_OK && ser)
+      st = write_series_h5(gr, &ser[i], err);
+    H5Gclose(gr);
+  }
+  (void)runs;
+  if (gsum >= 0)
+    H5Gclose(gsum);
+  if (gs >= 0)
+    H5Gclose(gs);
+  free(col);
+  free(icol);
+  free(texts);
+  if (st == FZ_OK)
+    return fz_h5_commit(&h5, err);
+  fz_h5_abort(&h5);
+  return st;
+}
+
+int fz_cmd_sweep(int argc, char **argv, const char *command_line) {
+  flight_args a;
+  int exit_code = parse_args("sweep", sweep_help, argc, argv, &a);
+  if (exit_code >= 0)
+    return exit_code;
+  exit_code = FZ_EXIT_OK;
+  fz_error err;
+  fz_config *cfg;
+  fz_status st = fz_config_load(a.config, a.ov, a.n_ov, &cfg, &err);
+  if (st != FZ_OK)
+    return fz_cli_fail(st, &err);
+  fz_run_config base;
+  st = fz_run_config_build(cfg, &base, &err);
+  if (st != FZ_OK) {
+    fz_config_free(cfg);
+    return fz_cli_fail(st, &err);
+  }
+  if (!base.has_sweep) {
+    char where[512];
+    fz_config_where(cfg, "sweep", where, sizeof where);
+    fprintf(stderr,
+            "fragzone: %s: sweep.values is missing: the sweep command needs a group\n"
+            "  sweep { parameter = \"launch.elevation_deg\"; values = [5.0, 10.0, 15.0]; };\n",
+            where);
+    fz_run_config_free(&base);
+    fz_config_free(cfg);
+    return FZ_EXIT_USAGE;
+  }
+  int n = base.n_sweep;
+  char sweep_where[512];
+  fz_config_where(cfg, "sweep.values", sweep_where, sizeof sweep_where);
+  fz_run_config *runs = calloc((size_t)n, sizeof *runs);
+  fz_flight_result *res = calloc((size_t)n, sizeof *res);
+  int keep_series = a.h5 && base.save_series;
+  series *ser = keep_series ? calloc((size_t)n, sizeof *ser) : NULL;
+  fz_override *ov = malloc((size_t)(a.n_ov + 1) * sizeof *ov);
+  char origin[1024];
+  if (!runs || !res || !ov || (keep_series && !ser)) {
+    fprintf(stderr, "fragzone sweep: out of memory\n");
+    exit_code = FZ_EXIT_RUNTIME;
+    goto done;
+  }
+  /* phase 1: every value through the loader, so a bad one stops the sweep before any flight */
+  memcpy(ov, a.ov, (size_t)a.n_ov * sizeof *ov);
+  for (int i = 0; i < n; i++) {
+    snprintf(origin, sizeof origin, "%s: sweep.values[%d] = %s applied to %s", sweep_where, i,
+             base.sweep_values[i], base.sweep_parameter);
+    ov[a.n_ov] = (fz_override){
+        .path = base.sweep_parameter, .value = base.sweep_values[i], .origin = origin};
+    st = fz_run_config_load(a.config, ov, a.n_ov + 1, &runs[i], &err);
+    if (st != FZ_OK) {
+      exit_code = fz_cli_fail(st, &err);
+      goto done;
+    }
+  }
+  /* phase 2: the flights */
+  fz_solver *solver = fz_solver_create(&err);
+  if (!solver) {
+    exit_code = fz_cli_fail(FZ_EINTERNAL, &err);
+    goto done;
+  }
+  int failed = 0;
+  double wall = 0;
+  for (int i = 0; i < n; i++) {
+    st = fly(solver, &runs[i], ser ? &ser[i] : NULL, &res[i], &err);
+    wall += res[i].wall_s;
+    if (st == FZ_ESOLVER) {
+      fprintf(stderr, "fragzone sweep: %s = %s: the integration failed: %s\n", base.sweep_parameter,
+              base.sweep_values[i], res[i].reason);
+      failed++;
+    } else if (st != FZ_OK) {
+      fz_solver_free(solver);
+      fprintf(stderr, "fragzone sweep: %s = %s: %s\n", base.sweep_parameter, base.sweep_values[i],
+              err.msg);
+      exit_code = fz_cli_exit_code(st);
+      goto done;
+    }
+  }
+  fz_solver_free(solver);
+  /* phase 3: outputs */
+  if (a.h5) {
+    st = write_sweep_h5(a.h5, cfg, command_line, &base, runs, res, ser, wall, &err);
+    if (st != FZ_OK) {
+      exit_code = fz_cli_fail(st, &err);
+      goto done;
+    }
+  }
+  if (a.csv) {
+    fz_csv_file csv;
+    st = fz_csv_open(&csv, a.csv, &err);
+    if (st == FZ_OK) {
+      fprintf(csv.f, "value");
+      for (int k = 0; k < N_SUMMARY; k++)
+        fprintf(csv.f, ",%s", summary_keys[k].csv);
+      fprintf(csv.f, ",end\n");
+      for (int i = 0; i < n; i++) {
+        double v[N_SUMMARY];
+        summary_values(&res[i], v);
+        /* a value with commas (a vector) is quoted so the row keeps its columns */
+        fprintf(csv.f, strchr(base.sweep_values[i], ',') ? "\"%s\"," : "%s,", base.sweep_values[i]);
+        for (int k = 0; k < N_SUMMARY; k++)
+          fz_csv_num(&csv, v[k], 0);
+        fprintf(csv.f, "%s\n", end_name(res[i].end));
+      }
+      st = fz_csv_commit(&csv, &err);
+    }
+    if (st != FZ_OK) {
+      exit_code = fz_cli_fail(st, &err);
+      goto done;
+    }
+  }
+  if (a.json) {
+    fputs("[\n", stdout);
+    for (int i = 0; i < n; i++) {
+      fputs("  {\"value\": ", stdout);
+      value_json(stdout, base.sweep_values[i]);
+      fputs(", ", stdout);
+      summary_json(stdout, &res[i]);
+      fputs(i + 1 < n ? "},\n" : "}\n", stdout);
+    }
+    fputs("]\n", stdout);
+  } else {
+    printf("fragzone sweep: %s over %s (%d values)\n", a.config, base.sweep_parameter, n);
+    printf("%14s %12s %10s %10s %10s %12s %11s %11s %10s %10s %s\n", "value", "range_m", "time_s",
+           "apex_m", "speed_m_s", "ke_trans_J", "revolutions", "omega_rad_s", "y_m", "vmin_m_s",
+           "end");
+    for (int i = 0; i < n; i++) {
+      double v[N_SUMMARY];
+      summary_values(&res[i], v);
+      printf("%14s", base.sweep_values[i]);
+      for (size_t c = 0; c < N_SWEEP_TABLE; c++) {
+        static const int width[N_SWEEP_TABLE] = {12, 10, 10, 10, 12, 11, 11, 10, 10};
+        printf(" %*.*f", width[c], sweep_table[c] == S_KE_TRANS ? 2 : 3, v[sweep_table[c]]);
+      }
+      printf(" %s\n", end_name(res[i].end));
+    }
+  }
+  if (failed) {
+    fprintf(stderr, "fragzone sweep: %d of %d flights failed\n", failed, n);
+    exit_code = FZ_EXIT_RUNTIME;
+  }
+done:
+  if (runs)
+    for (int i = 0; i < n; i++)
+      fz_run_config_free(&runs[i]);
+  if (ser)
+    for (int i = 0; i < n; i++)
+      free(ser[i].s);
+  free(ser);
+  free(runs);
+  free(res);
+  free(ov);
+  fz_run_config_free(&base);
+  fz_config_free(cfg);
+  return exit_code;
+}

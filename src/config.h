@@ -1,0 +1,163 @@
+/*
+ * config.h -- reading fragzone scenario files (libconfig) into the physics
+ * structs of fragzone.h.
+ *
+ * A scenario is a libconfig file of groups (fragment, launch, environment,
+ * aero, solver, output, sweep). The accepted keys are listed once, in a schema
+ * table (fz_cfg_schema_flight below): type, default, unit, allowed range and
+ * meaning of each key. Loading checks the whole file against the schema
+ * before anything is built, so a typo or an out-of-range value is reported
+ * with the file, the line and the key, and nothing runs (PRODUCT.md: unknown
+ * keys are errors, a typo must not silently fall back to a default).
+ *
+ * Command-line overrides (`--set group.key=value`) and sweep values are
+ * applied to the parsed tree before the check, by the same function, so they
+ * are validated exactly like the file's own settings.
+ *
+ * Extending: a later command (hazard) adds its groups by passing a further
+ * schema table to fz_config_load_schema() and reading them with the
+ * fz_config_get_* accessors; the tables are concatenated in the order given.
+ */
+#ifndef FZ_CONFIG_H
+#define FZ_CONFIG_H
+
+#include "fragzone.h"
+
+#include <stdio.h>
+
+/* ------------------------------------------------------------------ */
+/* The schema                                                          */
+/* ------------------------------------------------------------------ */
+
+typedef enum {
+  FZ_CFG_REAL,    /**< a number */
+  FZ_CFG_INT,     /**< an integer-valued number */
+  FZ_CFG_BOOL,    /**< true or false */
+  FZ_CFG_STRING,  /**< a string; `choices` lists the allowed values ("a|b|c") or NULL (free) */
+  FZ_CFG_VEC,     /**< an array or list of n_min..n_max numbers */
+  FZ_CFG_IVEC,    /**< the same, integer-valued */
+  FZ_CFG_ANY_LIST /**< a list or array of values of any type (sweep.values) */
+} fz_cfg_type;
+
+/** Flags of a schema key. */
+enum {
+  FZ_CFG_LO_OPEN = 1u << 0,  /**< the lower bound is excluded (x > lo) */
+  FZ_CFG_HI_OPEN = 1u << 1,  /**< the upper bound is excluded (x < hi) */
+  FZ_CFG_REQUIRED = 1u << 2, /**< the key must be given */
+  FZ_CFG_NONZERO = 1u << 3   /**< VEC: not all elements zero (a quaternion) */
+};
+
+/** One accepted key. Bounds apply to every number of the value (each vector element). */
+typedef struct {
+  const char *path;      /**< "group.key" */
+  fz_cfg_type type;      /**< kind of value */
+  int n_min, n_max;      /**< VEC/IVEC/ANY_LIST: allowed number of elements */
+  double lo, hi;         /**< allowed range of each number (+-HUGE_VAL for none) */
+  unsigned flags;        /**< FZ_CFG_* flags */
+  int n_def;             /**< number of default numbers (0: no default, or a string default) */
+  double def[4];         /**< default value(s) of REAL/INT/BOOL/VEC keys */
+  const char *def_str;   /**< default of STRING keys, or a phrase for docs ("from the preset") */
+  const char *unit;      /**< unit as a reader says it ("m/s", "degrees"); "" if none */
+  const char *choices;   /**< STRING: allowed values separated by '|', or NULL */
+  const char *exclusive; /**< path of a key that may not be given together with this one */
+  const char *doc;       /**< meaning, one sentence */
+} fz_cfg_key;
+
+/** The schema of the trajectory and sweep commands, terminated by an entry with path NULL. */
+extern const fz_cfg_key fz_cfg_schema_flight[];
+
+/* ------------------------------------------------------------------ */
+/* Loading                                                             */
+/* ------------------------------------------------------------------ */
+
+/** One `--set group.key=value` override (or a sweep value). */
+typedef struct {
+  const char *path;  /**< "group.key" */
+  const char *value; /**< libconfig value text (42, 1.5, true, "s", [1,2,3]) or a bare string */
+  const char
+      *origin; /**< where it came from, for messages ("--set launch.speed=5"); NULL: made up */
+} fz_override;
+
+/** Parse "group.key=value" into an override pointing into arg (which must outlive it). */
+fz_status fz_override_parse(const char *arg, char *buf, size_t bufsize, fz_override *out,
+                            fz_error *err);
+
+/** A parsed and checked scenario (opaque). */
+typedef struct fz_config fz_config;
+
+/**
+ * Read path, apply the n overrides in order, and check the result against the
+ * flight schema. On failure returns FZ_EINPUT (or FZ_ENOMEM) with a message
+ * naming the file, line and key (or the override), and *out = NULL.
+ */
+fz_status fz_config_load(const char *path, const fz_override *ov, int n, fz_config **out,
+                         fz_error *err);
+/** The same against the given schema tables (a NULL-terminated array of tables). */
+fz_status fz_config_load_schema(const char *path, const fz_cfg_key *const *schemas,
+                                const fz_override *ov, int n, fz_config **out, fz_error *err);
+void fz_config_free(fz_config *cfg);
+
+/** The config file's path as given. */
+const char *fz_config_path(const fz_config *cfg);
+/** The full config text after @include and overrides (libconfig syntax); owned by cfg. */
+const char *fz_config_text(const fz_config *cfg);
+/** "file:line" of a setting, or the override's origin if it was set by one ("" if unknown). */
+void fz_config_where(const fz_config *cfg, const char *path, char *buf, size_t size);
+/** Whether the key was given (in the file or by an override). */
+int fz_config_has(const fz_config *cfg, const char *path);
+
+/* Accessors: the value of a checked key, or its schema default when absent.
+ * They return 1 when a value (given or default) was stored, 0 when the key is
+ * absent and has no default. The path must be in the schema. */
+int fz_config_get_real(const fz_config *cfg, const char *path, double *out);
+int fz_config_get_int(const fz_config *cfg, const char *path, long *out);
+int fz_config_get_bool(const fz_config *cfg, const char *path, int *out);
+/** *out points into cfg (or the schema) and lives as long as cfg. */
+int fz_config_get_string(const fz_config *cfg, const char *path, const char **out);
+/** Up to max numbers into out; *n gets the count. */
+int fz_config_get_vec(const fz_config *cfg, const char *path, double *out, int max, int *n);
+/** Number of elements of an ANY_LIST key (0 if absent). */
+int fz_config_list_length(const fz_config *cfg, const char *path);
+/** Element i of an ANY_LIST key as libconfig text (re-readable as an override value). */
+fz_status fz_config_list_text(const fz_config *cfg, const char *path, int i, char *buf, size_t size,
+                              fz_error *err);
+
+/* ------------------------------------------------------------------ */
+/* The physics of one flight                                           */
+/* ------------------------------------------------------------------ */
+
+#define FZ_SWEEP_VALUE_MAX 128
+
+/** Everything a trajectory or sweep needs, built from a checked config. */
+typedef struct {
+  fz_body body;
+  fz_aero_model aero;
+  fz_atmosphere atm;
+  fz_flight_opts opts; /**< includes g0, z_ground, dt_out (output.dt) and the rings */
+  fz_state s0;         /**< initial state */
+  /* sweep group (has_sweep = 0 when absent) */
+  int has_sweep;
+  char sweep_parameter[64];
+  int n_sweep;
+  char (*sweep_values)[FZ_SWEEP_VALUE_MAX]; /**< each value as override text; malloc'd */
+  int save_series;
+} fz_run_config;
+
+/** Build the physics structs; library checks are reported with the config's file and line. */
+fz_status fz_run_config_build(const fz_config *cfg, fz_run_config *out, fz_error *err);
+/** Load + build in one call (what trajectory and sweep use). */
+fz_status fz_run_config_load(const char *path, const fz_override *ov, int n, fz_run_config *out,
+                             fz_error *err);
+void fz_run_config_free(fz_run_config *rc);
+
+/**
+ * Read a Cd(M) table: CSV lines "mach,cd", '#' comments and blank lines
+ * ignored, the first other line a header. Mach strictly increasing.
+ * FZ_EINPUT with "file:line: ..." on a bad file.
+ */
+fz_status fz_cd_table_read(const char *path, fz_cd_table *t, fz_error *err);
+
+/** Write the schema as a Markdown table (the basis of docs/config.md). */
+void fz_cfg_schema_markdown(const fz_cfg_key *schema, FILE *f);
+
+#endif

@@ -1,0 +1,27 @@
+/*
+ * csvout.h -- CSV files written atomically (a temporary "<name>.tmp.<pid>",
+ * renamed on success), like the HDF5 files.
+ */
+#ifndef FZ_CSVOUT_H
+#define FZ_CSVOUT_H
+
+#include "fragzone.h"
+
+#include <stdio.h>
+
+typedef struct {
+  FILE *f;         /**< write rows here */
+  char path[4096]; /**< final name */
+  char tmp[4200];  /**< temporary name */
+} fz_csv_file;
+
+/** Open the temporary for path. */
+fz_status fz_csv_open(fz_csv_file *c, const char *path, fz_error *err);
+/** Flush, close and rename over path (FZ_EIO if any write failed). */
+fz_status fz_csv_commit(fz_csv_file *c, fz_error *err);
+/** Close and delete the temporary. Safe to call twice. */
+void fz_csv_abort(fz_csv_file *c);
+/** Write a number as CSV text (%.10g; "nan"/"inf" as they are). */
+void fz_csv_num(fz_csv_file *c, double x, int last);
+
+#endif

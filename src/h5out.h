@@ -1,0 +1,67 @@
+/*
+ * h5out.h -- small helpers for fragzone's self-describing HDF5 files.
+ *
+ * Every dataset carries `units` and `description` string attributes
+ * (PRODUCT.md, Output). Files are written atomically: the data go to
+ * "<name>.tmp.<pid>" and fz_h5_commit() renames it over <name>, so a crash
+ * or a failure never leaves a file that looks complete; fz_h5_abort() deletes
+ * the temporary.
+ *
+ * All functions return FZ_OK or FZ_EIO with a message naming the object.
+ * HDF5's own error stack printing is switched off by fz_h5_create.
+ */
+#ifndef FZ_H5OUT_H
+#define FZ_H5OUT_H
+
+#include "fragzone.h"
+
+#include <hdf5.h>
+
+/** An HDF5 file being written. */
+typedef struct {
+  hid_t file;
+  char path[4096]; /**< final name */
+  char tmp[4200];  /**< temporary name */
+} fz_h5_file;
+
+/** Create the temporary file for path (truncating any stale temporary). */
+fz_status fz_h5_create(fz_h5_file *f, const char *path, fz_error *err);
+/** Close and rename the temporary over the final name. */
+fz_status fz_h5_commit(fz_h5_file *f, fz_error *err);
+/** Close (if open) and delete the temporary. Safe to call twice. */
+void fz_h5_abort(fz_h5_file *f);
+
+/** Create group name under loc (intermediate groups too); *out must be closed with H5Gclose. */
+fz_status fz_h5_group(hid_t loc, const char *name, hid_t *out, fz_error *err);
+
+/** 1-D double dataset of n values with units and description. */
+fz_status fz_h5_vec(hid_t loc, const char *name, const double *data, size_t n, const char *units,
+                    const char *description, fz_error *err);
+/** 2-D double dataset rows x cols (row-major). */
+fz_status fz_h5_matrix(hid_t loc, const char *name, const double *data, size_t rows, size_t cols,
+                       const char *units, const char *description, fz_error *err);
+/** 1-D int dataset. */
+fz_status fz_h5_ivec(hid_t loc, const char *name, const int *data, size_t n, const char *units,
+                     const char *description, fz_error *err);
+/** Scalar double dataset. */
+fz_status fz_h5_scalar(hid_t loc, const char *name, double value, const char *units,
+                       const char *description, fz_error *err);
+/** Scalar string dataset. */
+fz_status fz_h5_string(hid_t loc, const char *name, const char *value, const char *description,
+                       fz_error *err);
+/** 1-D dataset of n strings (variable length). */
+fz_status fz_h5_strings(hid_t loc, const char *name, const char *const *values, size_t n,
+                        const char *units, const char *description, fz_error *err);
+
+/** String attribute on the object name under loc ("." for loc itself). */
+fz_status fz_h5_attr_string(hid_t loc, const char *obj, const char *name, const char *value,
+                            fz_error *err);
+/** Double attribute. */
+fz_status fz_h5_attr_double(hid_t loc, const char *obj, const char *name, double value,
+                            fz_error *err);
+
+/** The root attributes every fragzone file has: fragzone_version, config, created, command. */
+fz_status fz_h5_root_attrs(fz_h5_file *f, const char *config_text, const char *command,
+                           fz_error *err);
+
+#endif

@@ -1,0 +1,54 @@
+/*
+ * main.c -- the fragzone program: dispatches to the subcommands (src/cmd_*.c).
+ */
+#include "cli.h"
+
+#include <stdlib.h>
+#include <string.h>
+
+static const char usage[] =
+    "usage: fragzone [--help] [--version] COMMAND [ARGS]\n"
+    "\n"
+    "Explosion-fragment trajectories and hazard zones (6DOF ellipsoid fragments).\n"
+    "\n"
+    "commands:\n"
+    "  trajectory CONFIG   one fragment's 6DOF flight: time series and impact summary\n"
+    "  sweep CONFIG        the same fragment over a list of values of one setting\n"
+    "  aero                aerodynamic force and moment for one state, as JSON\n"
+    "\n"
+    "'fragzone COMMAND --help' explains each. Config keys: docs/config.md.\n"
+    "Exit status: 0 success, 2 bad usage or input, 1 runtime failure.\n";
+
+int main(int argc, char **argv) {
+  if (argc < 2) {
+    fputs(usage, stderr);
+    return FZ_EXIT_USAGE;
+  }
+  const char *cmd = argv[1];
+  if (strcmp(cmd, "--help") == 0 || strcmp(cmd, "-h") == 0 || strcmp(cmd, "help") == 0) {
+    fputs(usage, stdout);
+    return FZ_EXIT_OK;
+  }
+  if (strcmp(cmd, "--version") == 0) {
+    printf("fragzone %s\n", FZ_VERSION);
+    return FZ_EXIT_OK;
+  }
+  if (strcmp(cmd, "aero") == 0)
+    return fz_cmd_aero(argc - 1, argv + 1);
+  if (strcmp(cmd, "trajectory") == 0 || strcmp(cmd, "sweep") == 0) {
+    char *line = fz_cli_join(argc, argv);
+    if (!line) {
+      fputs("fragzone: out of memory\n", stderr);
+      return FZ_EXIT_RUNTIME;
+    }
+    int rc = cmd[0] == 't' ? fz_cmd_trajectory(argc - 1, argv + 1, line)
+                           : fz_cmd_sweep(argc - 1, argv + 1, line);
+    free(line);
+    return rc;
+  }
+  fprintf(stderr,
+          "fragzone: unknown command '%s' (commands: trajectory, sweep, aero; see "
+          "'fragzone --help')\n",
+          cmd);
+  return FZ_EXIT_USAGE;
+}

@@ -1,0 +1,512 @@
+/*
+ * test_cli.c -- the fragzone program as a user meets it: exit statuses,
+ * messages that name the file, line and key (or the argument), no output file
+ * on bad input, and the shape of its outputs (JSON keys, CSV header, HDF5
+ * attributes). Runs $FZ_PROG (set by `make test`) with fork/exec.
+ *
+ * Flights are kept short (a vacuum or a slow fragment at low height) so the
+ * suite takes well under a second of flight time.
+ */
+#include <criterion/criterion.h>
+
+#include <hdf5.h>
+#include <hdf5_hl.h>
+
+#include <fcntl.h>
+#include <dirent.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+/* ------------------------------------------------------------------ */
+/* Helpers                                                             */
+/* ------------------------------------------------------------------ */
+
+static char tmpdir[256];
+
+static void make_tmpdir(void) {
+  snprintf(tmpdir, sizeof tmpdir, "/tmp/fz_cli_XXXXXX");
+  cr_assert_not_null(mkdtemp(tmpdir), "mkdtemp failed");
+}
+
+/* The directory is flat (configs and outputs), so one level of removal is enough. */
+static void remove_tmpdir(void) {
+  DIR *d = tmpdir[0] ? opendir(tmpdir) : NULL;
+  if (!d)
+    return;
+  struct dirent *e;
+  while ((e = readdir(d)) != NULL) {
+    char p[600];
+    if (strcmp(e->d_name, ".") == 0 || strcmp(e->d_name, "..") == 0)
+      continue;
+    snprintf(p, sizeof p, "%s/%s", tmpdir, e->d_name);
+    remove(p);
+  }
+  closedir(d);
+  rmdir(tmpdir);
+}
+
+TestSuite(cli, .init = make_tmpdir, .fini = remove_tmpdir);
+
+/* Path of name inside the test's temporary directory (static rotating buffers). */
+static const char *tmp(const char *name) {
+  static char bufs[8][512];
+  static int next = 0;
+  char *b = bufs[next++ % 8];
+  snprintf(b, 512, "%s/%s", tmpdir, name);
+  return b;
+}
+
+static void write_file(const char *path, const char *text) {
+  FILE *f = fopen(path, "w");
+  cr_assert_not_null(f, "cannot write %s", path);
+  fputs(text, f);
+  cr_assert_eq(fclose(f), 0);
+}
+
+static char *read_file(const char *path) {
+  FILE *f = fopen(path, "r");
+  if (!f)
+    return NULL;
+  size_t cap = 4096, n = 0;
+  char *s = malloc(cap);
+  cr_assert_not_null(s);
+  size_t k;
+  while ((k = fread(s + n, 1, cap - n - 1, f)) > 0) {
+    n += k;
+    if (n + 1 >= cap) {
+      cap *= 2;
+      s = realloc(s, cap);
+      cr_assert_not_null(s);
+    }
+  }
+  s[n] = '\0';
+  fclose(f);
+  return s;
+}
+
+static int exists(const char *path) {
+  return access(path, F_OK) == 0;
+}
+
+typedef struct {
+  int status; /* exit status, or -1 if killed by a signal */
+  char *out, *err;
+} run_result;
+
+/* Run $FZ_PROG with the NULL-terminated arguments; stdout and stderr captured. */
+static run_result run(const char *arg0, ...) {
+  const char *prog = getenv("FZ_PROG");
+  cr_assert_not_null(prog, "FZ_PROG is not set (run the tests with make test)");
+  const char *argv[64];
+  int n = 0;
+  argv[n++] = prog;
+  va_list ap;
+  va_start(ap, arg0);
+  for (const char *a = arg0; a && n < 63; a = va_arg(ap, const char *))
+    argv[n++] = a;
+  va_end(ap);
+  argv[n] = NULL;
+  char out_path[600], err_path[600];
+  snprintf(out_path, sizeof out_path, "%s/.stdout", tmpdir);
+  snprintf(err_path, sizeof err_path, "%s/.stderr", tmpdir);
+  fflush(NULL);
+  pid_t pid = fork();
+  cr_assert(pid >= 0, "fork failed");
+  if (pid == 0) {
+    int fo = open(out_path, O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    int fe = open(err_path, O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    if (fo < 0 || fe < 0 || dup2(fo, 1) < 0 || dup2(fe, 2) < 0 || chdir(tmpdir) != 0)
+      _exit(127);
+    execv(prog, (char *const *)argv);
+    _exit(127);
+  }
+  int ws;
+  cr_assert_eq(waitpid(pid, &ws, 0), pid);
+  run_result r = {.status = WIFEXITED(ws) ? WEXITSTATUS(ws) : -1,
+                  .out = read_file(out_path),
+                  .err = read_file(err_path)};
+  cr_assert_not_null(r.out);
+  cr_assert_not_null(r.err);
+  remove(out_path);
+  remove(err_path);
+  return r;
+}
+
+static void run_free(run_result *r) {
+  free(r->out);
+  free(r->err);
+}
+
+/* The number after "key": in a JSON text (NAN if absent). */
+static double json_number(const char *json, const char *key) {
+  char pat[128];
+  snprintf(pat, sizeof pat, "\"%s\": ", key);
+  const char *p = strstr(json, pat);
+  if (!p)
+    return NAN;
+  return strtod(p + strlen(pat), NULL);
+}
+
+/* Nothing at all written in the directory besides the configs: no output and no temporary. */
+static void assert_no_output(void) {
+  cr_assert(!exists(tmp("out.h5")), "out.h5 was written on bad input");
+  cr_assert(!exists(tmp("out.csv")), "out.csv was written on bad input");
+  char cmd[600];
+  snprintf(cmd, sizeof cmd, "ls %s | grep -q '\\.tmp\\.'", tmpdir);
+  cr_assert_neq(system(cmd), 0, "a temporary output file was left behind");
+}
+
+/* A fragment in a vacuum: a parabola, a millisecond of solver time. */
+static const char vacuum_cfg[] = "fragment = { semi_axes_mm = [10.0, 6.0, 4.0]; mass_g = 7.89; };\n"
+                                 "launch = {\n"
+                                 "  speed = 50.0;\n"
+                                 "  elevation_deg = 10.0;\n"
+                                 "  position = [0.0, 0.0, 1.0];\n"
+                                 "  omega = [5.0, 0.0, 0.0];\n"
+                                 "};\n"
+                                 "environment = { atmosphere = \"constant\"; rho = 0.0; };\n"
+                                 "output = { dt = 0.05; rings = [10.0, 20.0, 5000.0]; };\n";
+
+/* In air with the default aerodynamics, short and slow. */
+static const char air_cfg[] = "fragment = { semi_axes_mm = [10.0, 6.0, 4.0]; mass_g = 7.89; };\n"
+                              "launch = { speed = 60.0; elevation_deg = 5.0;\n"
+                              "  position = [0.0, 0.0, 0.5]; omega = [20.0, 10.0, 5.0]; };\n"
+                              "output = { dt = 0.01; rings = [5.0, 10.0]; };\n";
+
+/* Run a bad-input case: exit 2, stderr names every needle, nothing written. */
+static void expect_bad(run_result r, const char *const *needles) {
+  cr_assert_eq(r.status, 2, "exit status %d, expected 2; stderr: %s", r.status, r.err);
+  for (const char *const *n = needles; *n; n++)
+    cr_assert_not_null(strstr(r.err, *n), "stderr lacks '%s': %s", *n, r.err);
+  cr_assert_eq(r.out[0], '\0', "stdout not empty on bad input: %s", r.out);
+  assert_no_output();
+  run_free(&r);
+}
+
+/* ------------------------------------------------------------------ */
+/* Bad input: exit 2, a message naming file, line and key, no output    */
+/* ------------------------------------------------------------------ */
+
+Test(cli, missing_config_file_exits_2_naming_the_file) {
+  const char *needles[] = {"nonexistent.cfg", "cannot read", NULL};
+  expect_bad(run("trajectory", "nonexistent.cfg", "-o", "out.h5", "--csv", "out.csv", NULL),
+             needles);
+}
+
+Test(cli, syntax_error_exits_2_naming_file_and_line) {
+  write_file(tmp("syn.cfg"), "fragment = { semi_axes_mm = [10.0, 6.0, 4.0]; };\n"
+                             "launch = { speed = 100.0; elevation_deg = ; };\n");
+  const char *needles[] = {"syn.cfg:2:", "syntax error", NULL};
+  expect_bad(run("trajectory", "syn.cfg", "-o", "out.h5", "--csv", "out.csv", NULL), needles);
+}
+
+Test(cli, unknown_key_exits_2_naming_file_line_and_key) {
+  write_file(tmp("unk.cfg"), "fragment = { semi_axes_mm = [10.0, 6.0, 4.0]; };\n"
+                             "launch = {\n  speed = 100.0;\n  elevaton_deg = 3.0;\n};\n");
+  const char *needles[] = {"unk.cfg:4:", "launch.elevaton_deg", "elevation_deg", NULL};
+  expect_bad(run("trajectory", "unk.cfg", "-o", "out.h5", "--csv", "out.csv", NULL), needles);
+}
+
+Test(cli, string_for_a_number_exits_2_naming_file_line_and_key) {
+  write_file(tmp("type.cfg"), "fragment = { semi_axes_mm = [10.0, 6.0, 4.0]; };\n"
+                              "launch = { speed = \"fast\"; };\n");
+  const char *needles[] = {"type.cfg:2:", "launch.speed", "must be a number", NULL};
+  expect_bad(run("trajectory", "type.cfg", "-o", "out.h5", "--csv", "out.csv", NULL), needles);
+}
+
+Test(cli, negative_semi_axis_exits_2_naming_file_line_and_key) {
+  write_file(tmp("neg.cfg"), "# a comment line\n"
+                             "fragment = { semi_axes_mm = [10.0, -6.0, 4.0]; };\n");
+  const char *needles[] = {"neg.cfg:2:", "fragment.semi_axes_mm[1]", "> 0", NULL};
+  expect_bad(run("trajectory", "neg.cfg", "-o", "out.h5", "--csv", "out.csv", NULL), needles);
+}
+
+Test(cli, elevation_of_200_deg_exits_2_with_the_allowed_range) {
+  write_file(tmp("elev.cfg"), "fragment = { semi_axes_mm = [10.0, 6.0, 4.0]; };\n"
+                              "launch = {\n  elevation_deg = 200.0;\n};\n");
+  const char *needles[] = {"elev.cfg:3:", "launch.elevation_deg = 200", "[-90, 90]", "degrees",
+                           NULL};
+  expect_bad(run("trajectory", "elev.cfg", "-o", "out.h5", "--csv", "out.csv", NULL), needles);
+}
+
+Test(cli, non_numeric_velocity_exits_2_naming_the_argument) {
+  const char *needles[] = {"--velocity", "1,x,3", "3 numbers", NULL};
+  expect_bad(run("aero", "--semi-axes", "0.01,0.006,0.004", "--velocity", "1,x,3", NULL), needles);
+}
+
+Test(cli, wrong_count_semi_axes_exits_2_naming_the_argument) {
+  const char *needles[] = {"--semi-axes", "3 numbers", NULL};
+  expect_bad(run("aero", "--semi-axes", "0.01,0.006", "--velocity", "100,0,0", NULL), needles);
+}
+
+Test(cli, unknown_set_key_exits_2_naming_it) {
+  write_file(tmp("v.cfg"), vacuum_cfg);
+  const char *needles[] = {"launch.sped", "unknown key", "speed", NULL};
+  expect_bad(run("trajectory", "v.cfg", "--set", "launch.sped=3", "-o", "out.h5", "--csv",
+                 "out.csv", NULL),
+             needles);
+}
+
+Test(cli, out_of_range_set_value_exits_2_naming_the_override) {
+  write_file(tmp("v.cfg"), vacuum_cfg);
+  const char *needles[] = {"--set launch.elevation_deg=95", "[-90, 90]", NULL};
+  expect_bad(run("trajectory", "v.cfg", "--set", "launch.elevation_deg=95", "-o", "out.h5", NULL),
+             needles);
+}
+
+Test(cli, sweep_config_without_values_exits_2) {
+  write_file(tmp("v.cfg"), vacuum_cfg);
+  const char *needles[] = {"v.cfg", "sweep.values", NULL};
+  expect_bad(run("sweep", "v.cfg", "-o", "out.h5", "--csv", "out.csv", NULL), needles);
+}
+
+Test(cli, bad_sweep_value_exits_2_before_any_flight) {
+  char cfg[2048];
+  snprintf(cfg, sizeof cfg, "%s\nsweep = { values = [5.0, 120.0]; };\n", vacuum_cfg);
+  write_file(tmp("sw.cfg"), cfg);
+  const char *needles[] = {"sw.cfg:", "sweep.values[1]", "launch.elevation_deg = 120", NULL};
+  expect_bad(run("sweep", "sw.cfg", "-o", "out.h5", "--csv", "out.csv", NULL), needles);
+}
+
+Test(cli, unknown_option_exits_2_naming_it) {
+  write_file(tmp("v.cfg"), vacuum_cfg);
+  const char *needles[] = {"--frobnicate", NULL};
+  expect_bad(run("trajectory", "v.cfg", "--frobnicate", NULL), needles);
+}
+
+Test(cli, unknown_command_exits_2_naming_it) {
+  const char *needles[] = {"flyaway", "trajectory", NULL};
+  expect_bad(run("flyaway", NULL), needles);
+}
+
+/* ------------------------------------------------------------------ */
+/* Help and version                                                    */
+/* ------------------------------------------------------------------ */
+
+Test(cli, help_and_version_exit_0) {
+  const char *cmds[][2] = {{"--help", NULL},
+                           {"trajectory", "--help"},
+                           {"sweep", "--help"},
+                           {"aero", "--help"},
+                           {"--version", NULL}};
+  for (size_t i = 0; i < sizeof cmds / sizeof cmds[0]; i++) {
+    run_result r = run(cmds[i][0], cmds[i][1], NULL);
+    cr_assert_eq(r.status, 0, "%s %s: exit %d", cmds[i][0], cmds[i][1] ? cmds[i][1] : "", r.status);
+    cr_assert(strlen(r.out) > 0);
+    run_free(&r);
+  }
+}
+
+/* ------------------------------------------------------------------ */
+/* aero                                                                */
+/* ------------------------------------------------------------------ */
+
+Test(cli, aero_sphere_newtonian_cd_is_half_cpmax) {
+  /* For a sphere in Newtonian flow Cd = K Cpmax / 2 with K = 1 exactly (MODEL.md sec. 4); the
+   * quadrature aligned with the windward pole is exact for a sphere, so 1e-6 leaves room only
+   * for rounding. */
+  run_result r = run("aero", "--semi-axes", "0.01,0.01,0.01", "--velocity", "150,80,-40", "--model",
+                     "newtonian", NULL);
+  cr_assert_eq(r.status, 0, "stderr: %s", r.err);
+  double cd = json_number(r.out, "cd"), cpmax = json_number(r.out, "cpmax");
+  cr_assert(isfinite(cd) && isfinite(cpmax), "no cd/cpmax in %s", r.out);
+  cr_assert(fabs(cd - cpmax / 2) <= 1e-6, "cd = %.9g, cpmax / 2 = %.9g", cd, cpmax / 2);
+  const char *keys[] = {"force_body", "moment_body", "area",     "mach",  "K",   "model",
+                        "quadrature", "semi_axes",   "velocity", "omega", "rho", "sound"};
+  for (size_t i = 0; i < sizeof keys / sizeof keys[0]; i++) {
+    char pat[64];
+    snprintf(pat, sizeof pat, "\"%s\":", keys[i]);
+    cr_assert_not_null(strstr(r.out, pat), "aero JSON lacks %s: %s", keys[i], r.out);
+  }
+  run_free(&r);
+}
+
+/* ------------------------------------------------------------------ */
+/* trajectory                                                          */
+/* ------------------------------------------------------------------ */
+
+Test(cli, trajectory_json_has_every_required_key) {
+  write_file(tmp("v.cfg"), vacuum_cfg);
+  run_result r = run("trajectory", "v.cfg", "--json", NULL);
+  cr_assert_eq(r.status, 0, "stderr: %s", r.err);
+  const char *keys[] = {"time",
+                        "x",
+                        "y",
+                        "z",
+                        "range",
+                        "speed",
+                        "ke_trans",
+                        "ke_rot",
+                        "omega",
+                        "revolutions",
+                        "apex",
+                        "vmin",
+                        "impact_angle_deg",
+                        "rings",
+                        "steps",
+                        "rhs_evals",
+                        "wall_s",
+                        "end",
+                        "reason"};
+  for (size_t i = 0; i < sizeof keys / sizeof keys[0]; i++) {
+    char pat[64];
+    snprintf(pat, sizeof pat, "\"%s\":", keys[i]);
+    cr_assert_not_null(strstr(r.out, pat), "trajectory JSON lacks %s: %s", keys[i], r.out);
+  }
+  cr_assert_not_null(strstr(r.out, "\"end\": \"ground\""), "%s", r.out);
+  /* the rings reached (10 m, 20 m) are listed, the one beyond the range (5 km) is not */
+  cr_assert_not_null(strstr(r.out, "{\"radius\": 10,"), "%s", r.out);
+  cr_assert_null(strstr(r.out, "{\"radius\": 5000"), "%s", r.out);
+  run_free(&r);
+}
+
+Test(cli, set_elevation_gives_the_same_flight_as_a_config_with_that_elevation) {
+  write_file(tmp("v.cfg"), vacuum_cfg);
+  char cfg[2048];
+  snprintf(cfg, sizeof cfg, "%s", vacuum_cfg);
+  char *e = strstr(cfg, "elevation_deg = 10.0");
+  cr_assert_not_null(e);
+  memcpy(e, "elevation_deg = 30.0", 20);
+  write_file(tmp("v30.cfg"), cfg);
+  run_result base = run("trajectory", "v.cfg", "--json", NULL);
+  run_result set = run("trajectory", "v.cfg", "--json", "--set", "launch.elevation_deg=30", NULL);
+  run_result file = run("trajectory", "v30.cfg", "--json", NULL);
+  cr_assert_eq(base.status + set.status + file.status, 0, "stderr: %s %s %s", base.err, set.err,
+               file.err);
+  const char *keys[] = {"range", "time", "apex", "speed"};
+  for (size_t i = 0; i < 4; i++) {
+    double a = json_number(set.out, keys[i]), b = json_number(file.out, keys[i]);
+    /* the same initial state through the same code: identical to the last bit */
+    cr_assert(a == b, "%s: --set gives %.17g, the config %.17g", keys[i], a, b);
+  }
+  cr_assert(json_number(base.out, "apex") < json_number(set.out, "apex"),
+            "the override had no effect");
+  run_free(&base);
+  run_free(&set);
+  run_free(&file);
+}
+
+Test(cli, trajectory_csv_header_names_columns_with_units) {
+  write_file(tmp("v.cfg"), vacuum_cfg);
+  run_result r = run("trajectory", "v.cfg", "--csv", "out.csv", NULL);
+  cr_assert_eq(r.status, 0, "stderr: %s", r.err);
+  char *csv = read_file(tmp("out.csv"));
+  cr_assert_not_null(csv, "out.csv not written");
+  char *nl = strchr(csv, '\n');
+  cr_assert_not_null(nl);
+  *nl = '\0';
+  const char *cols[] = {"t_s",       "x_m",      "z_m",        "vx_m_s",  "speed_m_s",
+                        "theta_rad", "wx_rad_s", "ke_trans_J", "area_m2", "rotation_rad"};
+  for (size_t i = 0; i < sizeof cols / sizeof cols[0]; i++)
+    cr_assert_not_null(strstr(csv, cols[i]), "header lacks %s: %s", cols[i], csv);
+  cr_assert(strncmp(csv, "t_s,x_m,y_m,z_m,", 16) == 0, "header: %s", csv);
+  /* rows: numbers, as many fields as the header */
+  int ncol = 1;
+  for (const char *p = csv; *p; p++)
+    ncol += *p == ',';
+  char *row = nl + 1;
+  int nrow_col = 1;
+  for (const char *p = row; *p && *p != '\n'; p++)
+    nrow_col += *p == ',';
+  cr_assert_eq(nrow_col, ncol);
+  cr_assert_eq(strtod(row, NULL), 0.0, "the first sample is at t = 0");
+  free(csv);
+  run_free(&r);
+}
+
+/* H5Ovisit callback: every dataset must carry units and description. */
+static herr_t check_dataset(hid_t obj, const char *name, const H5O_info_t *info, void *op) {
+  int *count = op;
+  if (info->type != H5O_TYPE_DATASET)
+    return 0;
+  (*count)++;
+  cr_assert(H5Aexists_by_name(obj, name, "units", H5P_DEFAULT) > 0, "%s: no units", name);
+  cr_assert(H5Aexists_by_name(obj, name, "description", H5P_DEFAULT) > 0, "%s: no description",
+            name);
+  return 0;
+}
+
+static void check_h5_file(const char *path, int min_datasets) {
+  hid_t f = H5Fopen(path, H5F_ACC_RDONLY, H5P_DEFAULT);
+  cr_assert(f >= 0, "cannot open %s", path);
+  const char *root_attrs[] = {"fragzone_version", "config", "created", "command"};
+  for (int i = 0; i < 4; i++)
+    cr_assert(H5Aexists(f, root_attrs[i]) > 0, "%s: no root attribute %s", path, root_attrs[i]);
+  int count = 0;
+  cr_assert(H5Ovisit(f, H5_INDEX_NAME, H5_ITER_NATIVE, check_dataset, &count) >= 0);
+  cr_assert(count >= min_datasets, "%s: only %d datasets", path, count);
+  H5Fclose(f);
+}
+
+Test(cli, hdf5_every_dataset_has_units_and_description) {
+  write_file(tmp("a.cfg"), air_cfg);
+  run_result r = run("trajectory", "a.cfg", "-o", "out.h5", NULL);
+  cr_assert_eq(r.status, 0, "stderr: %s", r.err);
+  /* 28 series + 16 summary scalars + end, reason + 6 ring arrays */
+  check_h5_file(tmp("out.h5"), 28 + 16 + 2 + 6);
+  hid_t f = H5Fopen(tmp("out.h5"), H5F_ACC_RDONLY, H5P_DEFAULT);
+  const char *series[] = {"t",  "x",     "z",      "psi", "beta",    "q0",
+                          "wz", "omega", "ke_rot", "cd",  "rotation"};
+  for (size_t i = 0; i < sizeof series / sizeof series[0]; i++) {
+    char p[64];
+    snprintf(p, sizeof p, "/trajectory/%s", series[i]);
+    cr_assert(H5LTpath_valid(f, p, 1) > 0, "missing %s", p);
+  }
+  cr_assert(H5Lexists(f, "/summary/rings", H5P_DEFAULT) > 0);
+  H5Fclose(f);
+  char cmd[600];
+  snprintf(cmd, sizeof cmd, "ls %s | grep -q '\\.tmp\\.'", tmpdir);
+  cr_assert_neq(system(cmd), 0, "a temporary file was left behind");
+  run_free(&r);
+}
+
+/* ------------------------------------------------------------------ */
+/* sweep                                                               */
+/* ------------------------------------------------------------------ */
+
+Test(cli, sweep_json_has_one_entry_per_value) {
+  char cfg[2048];
+  snprintf(cfg, sizeof cfg,
+           "%s\nsweep = { parameter = \"launch.speed\"; values = [20.0, 30.0, 40.0, 50.0]; };\n",
+           vacuum_cfg);
+  write_file(tmp("sw.cfg"), cfg);
+  run_result r = run("sweep", "sw.cfg", "--json", NULL);
+  cr_assert_eq(r.status, 0, "stderr: %s", r.err);
+  int n = 0;
+  for (const char *p = r.out; (p = strstr(p, "{\"value\": ")) != NULL; p++)
+    n++;
+  cr_assert_eq(n, 4, "%d entries: %s", n, r.out);
+  /* in a vacuum the range grows with the speed */
+  cr_assert_not_null(strstr(r.out, "{\"value\": 20,"));
+  cr_assert_not_null(strstr(r.out, "{\"value\": 50,"));
+  run_free(&r);
+}
+
+Test(cli, sweep_hdf5_has_values_summary_and_runs_with_attributes) {
+  char cfg[2048];
+  snprintf(cfg, sizeof cfg, "%s\nsweep = { values = [5.0, 25.0]; };\n", vacuum_cfg);
+  write_file(tmp("sw.cfg"), cfg);
+  run_result r = run("sweep", "sw.cfg", "-o", "out.h5", "--csv", "out.csv", NULL);
+  cr_assert_eq(r.status, 0, "stderr: %s", r.err);
+  check_h5_file(tmp("out.h5"), 10);
+  hid_t f = H5Fopen(tmp("out.h5"), H5F_ACC_RDONLY, H5P_DEFAULT);
+  cr_assert(H5Aexists(f, "sweep_parameter") > 0);
+  const char *paths[] = {"/sweep/values", "/sweep/summary/range", "/sweep/summary/apex",
+                         "/runs/000/trajectory/t", "/runs/001/summary/range"};
+  for (int i = 0; i < 5; i++)
+    cr_assert(H5LTpath_valid(f, paths[i], 1) > 0, "missing %s", paths[i]);
+  double v[2];
+  cr_assert(H5LTread_dataset_double(f, "/sweep/values", v) >= 0);
+  cr_assert(v[0] == 5.0 && v[1] == 25.0);
+  H5Fclose(f);
+  char *csv = read_file(tmp("out.csv"));
+  cr_assert_not_null(csv);
+  cr_assert(strncmp(csv, "value,time_s,", 13) == 0, "%s", csv);
+  free(csv);
+  run_free(&r);
+}

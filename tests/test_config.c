@@ -1,0 +1,327 @@
+/*
+ * test_config.c -- the scenario reader as a library: the schema matches its
+ * documentation and the library's defaults, the shipped configs load, and
+ * overrides, exclusive keys, units and relative paths behave as documented
+ * in docs/config.md.
+ */
+#include <criterion/criterion.h>
+
+#include "config.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
+
+static char dir[256];
+
+static void make_dir(void) {
+  snprintf(dir, sizeof dir, "/tmp/fz_config_XXXXXX");
+  cr_assert_not_null(mkdtemp(dir));
+}
+
+static const char *const files[] = {"c.cfg", "base.cfg", "drag.csv", "bad.csv"};
+
+static void remove_dir(void) {
+  char p[512];
+  for (size_t i = 0; i < sizeof files / sizeof files[0]; i++) {
+    snprintf(p, sizeof p, "%s/%s", dir, files[i]);
+    remove(p);
+  }
+  rmdir(dir);
+}
+
+TestSuite(config, .init = make_dir, .fini = remove_dir);
+
+static const char *write_cfg(const char *name, const char *text) {
+  static char path[512];
+  snprintf(path, sizeof path, "%s/%s", dir, name);
+  FILE *f = fopen(path, "w");
+  cr_assert_not_null(f);
+  fputs(text, f);
+  cr_assert_eq(fclose(f), 0);
+  return path;
+}
+
+static const char *root_path(const char *rel) {
+  static char path[1024];
+  const char *root = getenv("FZ_ROOT");
+  snprintf(path, sizeof path, "%s/%s", root ? root : ".", rel);
+  return path;
+}
+
+static const char minimal[] = "fragment = { semi_axes_mm = [10.0, 6.0, 4.0]; };\n";
+
+Test(config, every_schema_key_is_documented_in_docs_config_md) {
+  FILE *f = fopen(root_path("docs/config.md"), "r");
+  cr_assert_not_null(f, "docs/config.md not found (FZ_ROOT=%s)", getenv("FZ_ROOT"));
+  static char doc[1 << 17];
+  size_t n = fread(doc, 1, sizeof doc - 1, f);
+  doc[n] = '\0';
+  fclose(f);
+  for (const fz_cfg_key *k = fz_cfg_schema_flight; k->path; k++) {
+    char pat[128];
+    snprintf(pat, sizeof pat, "| `%s` |", k->path);
+    cr_expect_not_null(strstr(doc, pat), "docs/config.md has no row for %s", k->path);
+  }
+}
+
+Test(config, schema_defaults_equal_the_library_defaults) {
+  /* the schema's documented defaults of library-owned settings must be what the library uses */
+  fz_flight_opts o;
+  fz_atmosphere a;
+  fz_aero_model m;
+  fz_flight_opts_default(&o);
+  fz_atmosphere_default(&a);
+  fz_aero_model_preset(&m, FZ_AERO_POINT_MASS);
+  const struct {
+    const char *path;
+    double lib;
+  } pairs[] = {
+      {"environment.g0", o.g0},
+      {"environment.z_ground", o.z_ground},
+      {"solver.rtol", o.rtol},
+      {"solver.atol_r", o.atol_r},
+      {"solver.atol_v", o.atol_v},
+      {"solver.atol_q", o.atol_q},
+      {"solver.atol_w", o.atol_w},
+      {"solver.t_max", o.t_max},
+      {"solver.max_steps", (double)o.max_steps},
+      {"solver.max_order", o.max_order},
+      {"environment.site_altitude", a.site_altitude},
+      {"environment.dT", a.dT},
+      {"environment.rho", a.rho},
+      {"environment.sound", a.sound},
+      {"environment.wind_speed", a.wind_speed},
+      {"environment.wind_to_deg", a.wind_to_deg},
+      {"environment.wind_z_ref", a.wind_z_ref},
+      {"environment.wind_alpha", a.wind_alpha},
+      {"environment.wind_z0", a.wind_z0},
+      {"aero.gamma", m.gamma},
+  };
+  for (size_t i = 0; i < sizeof pairs / sizeof pairs[0]; i++) {
+    const fz_cfg_key *k = fz_cfg_schema_flight;
+    while (k->path && strcmp(k->path, pairs[i].path) != 0)
+      k++;
+    cr_assert_not_null(k->path, "%s not in the schema", pairs[i].path);
+    cr_expect(k->n_def == 1 && k->def[0] == pairs[i].lib, "%s: schema default %g, library %g",
+              pairs[i].path, k->def[0], pairs[i].lib);
+  }
+  cr_expect_eq(a.model, FZ_ATM_US1976);
+  cr_expect_eq(a.wind, FZ_WIND_NONE);
+}
+
+Test(config, shipped_paper_configs_load_and_build) {
+  const char *cfgs[] = {"configs/paper-fragment.cfg", "configs/paper-elevation-sweep.cfg",
+                        "configs/paper-speed-sweep.cfg"};
+  for (int i = 0; i < 3; i++) {
+    fz_run_config rc;
+    fz_error err;
+    fz_status st = fz_run_config_load(root_path(cfgs[i]), NULL, 0, &rc, &err);
+    cr_assert_eq(st, FZ_OK, "%s: %s", cfgs[i], err.msg);
+    cr_expect_eq(rc.has_sweep, i > 0, "%s", cfgs[i]);
+    fz_run_config_free(&rc);
+  }
+}
+
+Test(config, paper_fragment_builds_the_papers_initial_state) {
+  fz_run_config rc;
+  fz_error err;
+  cr_assert_eq(fz_run_config_load(root_path("configs/paper-fragment.cfg"), NULL, 0, &rc, &err),
+               FZ_OK, "%s", err.msg);
+  /* m = 7.89 g given, semi-axes in mm converted to m */
+  cr_expect_float_eq(rc.body.mass, 7.89e-3, 1e-15);
+  cr_expect_float_eq(rc.body.a, 0.010, 1e-15);
+  cr_expect_float_eq(rc.body.c, 0.004, 1e-15);
+  /* 1000 m/s at 15 deg in the x-z plane */
+  cr_expect_float_eq(rc.s0.v[0], 1000.0 * cos(15.0 * M_PI / 180), 1e-9);
+  cr_expect_float_eq(rc.s0.v[1], 0.0, 1e-12);
+  cr_expect_float_eq(rc.s0.v[2], 1000.0 * sin(15.0 * M_PI / 180), 1e-9);
+  cr_expect_float_eq(rc.s0.r[2], 0.2, 1e-15);
+  cr_expect_float_eq(rc.opts.g0, 9.80352, 1e-15);
+  cr_expect_float_eq(rc.atm.site_altitude, 518.0, 1e-12);
+  cr_expect_eq(rc.aero.preset, FZ_AERO_NEWTONIAN);
+  cr_expect_eq(rc.opts.n_rings, 3);
+  /* the attitude is the paper's absolute angles 45, 45, 45 deg */
+  double q[4];
+  fz_quat_from_abg(M_PI / 4, M_PI / 4, M_PI / 4, q);
+  for (int i = 0; i < 4; i++)
+    cr_expect_float_eq(rc.s0.q[i], q[i], 1e-15);
+  fz_run_config_free(&rc);
+}
+
+Test(config, elevation_sweep_includes_the_paper_fragment_unchanged) {
+  fz_run_config a, b;
+  fz_error err;
+  cr_assert_eq(fz_run_config_load(root_path("configs/paper-fragment.cfg"), NULL, 0, &a, &err),
+               FZ_OK, "%s", err.msg);
+  cr_assert_eq(
+      fz_run_config_load(root_path("configs/paper-elevation-sweep.cfg"), NULL, 0, &b, &err), FZ_OK,
+      "%s", err.msg);
+  cr_expect(memcmp(&a.s0, &b.s0, sizeof a.s0) == 0, "initial states differ");
+  cr_expect(memcmp(&a.body, &b.body, sizeof a.body) == 0, "bodies differ");
+  cr_expect_eq(b.n_sweep, 10);
+  cr_expect_str_eq(b.sweep_parameter, "launch.elevation_deg");
+  cr_expect_str_eq(b.sweep_values[0], "5.0");
+  cr_expect_str_eq(b.sweep_values[9], "80.0");
+  fz_run_config_free(&a);
+  fz_run_config_free(&b);
+}
+
+Test(config, mass_comes_from_density_when_mass_g_is_absent) {
+  const char *p = write_cfg("c.cfg", "fragment = { semi_axes_mm = [10.0, 6.0, 4.0]; "
+                                     "density = 2700.0; };\n");
+  fz_run_config rc;
+  fz_error err;
+  cr_assert_eq(fz_run_config_load(p, NULL, 0, &rc, &err), FZ_OK, "%s", err.msg);
+  /* eq. 49: m = rho (4/3) pi a b c */
+  cr_expect_float_eq(rc.body.mass, 2700.0 * 4.0 / 3.0 * M_PI * 0.010 * 0.006 * 0.004, 1e-15);
+  fz_run_config_free(&rc);
+}
+
+Test(config, override_of_an_exclusive_key_replaces_its_partner) {
+  const char *p = write_cfg("c.cfg", "fragment = { semi_axes_mm = [10.0, 6.0, 4.0]; };\n"
+                                     "launch = { omega = [1.0, 2.0, 3.0]; };\n");
+  fz_override ov = {.path = "launch.omega_rev_s", .value = "[0, 0, 50]"};
+  fz_run_config rc;
+  fz_error err;
+  cr_assert_eq(fz_run_config_load(p, &ov, 1, &rc, &err), FZ_OK, "%s", err.msg);
+  cr_expect_float_eq(rc.s0.w[0], 0.0, 1e-15);
+  cr_expect_float_eq(rc.s0.w[2], 2 * M_PI * 50.0, 1e-12);
+  fz_run_config_free(&rc);
+}
+
+Test(config, both_keys_of_an_exclusive_pair_in_a_file_are_an_error) {
+  const char *p = write_cfg("c.cfg", "fragment = { semi_axes_mm = [10.0, 6.0, 4.0]; };\n"
+                                     "launch = { omega = [1.0, 2.0, 3.0];\n"
+                                     "  omega_rev_s = [1.0, 2.0, 3.0]; };\n");
+  fz_config *c;
+  fz_error err;
+  cr_assert_eq(fz_config_load(p, NULL, 0, &c, &err), FZ_EINPUT);
+  cr_expect_not_null(strstr(err.msg, "exclusive"), "%s", err.msg);
+  cr_expect_not_null(strstr(err.msg, "c.cfg:"), "%s", err.msg);
+}
+
+Test(config, override_takes_a_bare_word_as_a_string) {
+  const char *p = write_cfg("c.cfg", minimal);
+  fz_override ov = {.path = "aero.model", .value = "newtonian"};
+  fz_run_config rc;
+  fz_error err;
+  cr_assert_eq(fz_run_config_load(p, &ov, 1, &rc, &err), FZ_OK, "%s", err.msg);
+  cr_expect_eq(rc.aero.preset, FZ_AERO_NEWTONIAN);
+  fz_run_config_free(&rc);
+}
+
+Test(config, override_accepts_mixed_integers_and_reals_in_an_array) {
+  const char *p = write_cfg("c.cfg", minimal);
+  fz_override ov = {.path = "fragment.semi_axes_mm", .value = "[12, 6, 4.5]"};
+  fz_run_config rc;
+  fz_error err;
+  cr_assert_eq(fz_run_config_load(p, &ov, 1, &rc, &err), FZ_OK, "%s", err.msg);
+  cr_expect_float_eq(rc.body.a, 0.012, 1e-15);
+  cr_expect_float_eq(rc.body.c, 0.0045, 1e-15);
+  fz_run_config_free(&rc);
+}
+
+Test(config, override_text_is_in_the_serialised_config) {
+  const char *p = write_cfg("c.cfg", minimal);
+  fz_override ov = {.path = "launch.speed", .value = "812.5"};
+  fz_config *c;
+  fz_error err;
+  cr_assert_eq(fz_config_load(p, &ov, 1, &c, &err), FZ_OK, "%s", err.msg);
+  cr_expect_not_null(strstr(fz_config_text(c), "speed = 812.5"), "%s", fz_config_text(c));
+  cr_expect_not_null(strstr(fz_config_text(c), "semi_axes_mm"), "%s", fz_config_text(c));
+  fz_config_free(c);
+}
+
+Test(config, quaternion_is_normalised) {
+  const char *p = write_cfg("c.cfg", "fragment = { semi_axes_mm = [10.0, 6.0, 4.0]; };\n"
+                                     "launch = { quaternion = [2.0, 0.0, 0.0, 2.0]; };\n");
+  fz_run_config rc;
+  fz_error err;
+  cr_assert_eq(fz_run_config_load(p, NULL, 0, &rc, &err), FZ_OK, "%s", err.msg);
+  cr_expect_float_eq(rc.s0.q[0], M_SQRT1_2, 1e-15);
+  cr_expect_float_eq(rc.s0.q[3], M_SQRT1_2, 1e-15);
+  fz_run_config_free(&rc);
+}
+
+Test(config, zero_quaternion_is_an_error_naming_the_key) {
+  const char *p = write_cfg("c.cfg", "fragment = { semi_axes_mm = [10.0, 6.0, 4.0]; };\n"
+                                     "launch = { quaternion = [0.0, 0.0, 0.0, 0.0]; };\n");
+  fz_config *c;
+  fz_error err;
+  cr_assert_eq(fz_config_load(p, NULL, 0, &c, &err), FZ_EINPUT);
+  cr_expect_not_null(strstr(err.msg, "c.cfg:2: launch.quaternion"), "%s", err.msg);
+}
+
+Test(config, integer_key_rejects_a_fraction) {
+  const char *p = write_cfg("c.cfg", "fragment = { semi_axes_mm = [10.0, 6.0, 4.0]; };\n"
+                                     "solver = { max_order = 2.5; };\n");
+  fz_config *c;
+  fz_error err;
+  cr_assert_eq(fz_config_load(p, NULL, 0, &c, &err), FZ_EINPUT);
+  cr_expect_not_null(strstr(err.msg, "solver.max_order = 2.5: must be an integer"), "%s", err.msg);
+}
+
+Test(config, missing_required_key_is_an_error_naming_it) {
+  const char *p = write_cfg("c.cfg", "launch = { speed = 10.0; };\n");
+  fz_config *c;
+  fz_error err;
+  cr_assert_eq(fz_config_load(p, NULL, 0, &c, &err), FZ_EINPUT);
+  cr_expect_not_null(strstr(err.msg, "fragment.semi_axes_mm is required"), "%s", err.msg);
+}
+
+Test(config, cd_table_path_is_relative_to_the_config_file) {
+  write_cfg("drag.csv", "# test drag curve\nmach,cd\n0.0, 0.9\n1.0,1.2 # transonic\n3.0,1.3\n");
+  const char *p =
+      write_cfg("c.cfg", "fragment = { semi_axes_mm = [10.0, 6.0, 4.0]; };\n"
+                         "aero = { model = \"point-mass\"; cd_table = \"drag.csv\"; };\n");
+  fz_run_config rc;
+  fz_error err;
+  /* run from elsewhere: the path must not depend on the working directory */
+  cr_assert_eq(chdir("/"), 0);
+  cr_assert_eq(fz_run_config_load(p, NULL, 0, &rc, &err), FZ_OK, "%s", err.msg);
+  cr_expect_eq(rc.aero.table.n, 3);
+  cr_expect_float_eq(rc.aero.table.cd[1], 1.2, 1e-15);
+  fz_run_config_free(&rc);
+}
+
+Test(config, bad_cd_table_names_the_file_and_line) {
+  write_cfg("bad.csv", "mach,cd\n0.5,1.0\n0.4,1.1\n");
+  const char *p = write_cfg("c.cfg", "fragment = { semi_axes_mm = [10.0, 6.0, 4.0]; };\n"
+                                     "aero = { cd_table = \"bad.csv\"; };\n");
+  fz_run_config rc;
+  fz_error err;
+  cr_assert_eq(fz_run_config_load(p, NULL, 0, &rc, &err), FZ_EINPUT);
+  cr_expect_not_null(strstr(err.msg, "bad.csv:3:"), "%s", err.msg);
+  cr_expect_not_null(strstr(err.msg, "increase"), "%s", err.msg);
+}
+
+Test(config, sweep_values_round_trip_as_override_text) {
+  const char *p = write_cfg("c.cfg", "fragment = { semi_axes_mm = [10.0, 6.0, 4.0]; };\n"
+                                     "sweep = { parameter = \"launch.omega_rev_s\";\n"
+                                     "  values = ([0.0, 0.0, 10.0], [1, 2, 3]); };\n");
+  fz_run_config rc;
+  fz_error err;
+  cr_assert_eq(fz_run_config_load(p, NULL, 0, &rc, &err), FZ_OK, "%s", err.msg);
+  cr_assert_eq(rc.n_sweep, 2);
+  cr_expect_str_eq(rc.sweep_values[0], "[0.0, 0.0, 10.0]");
+  cr_expect_str_eq(rc.sweep_values[1], "[1, 2, 3]");
+  /* applying the text reproduces the value */
+  fz_override ov = {.path = rc.sweep_parameter, .value = rc.sweep_values[0]};
+  fz_run_config r2;
+  cr_assert_eq(fz_run_config_load(p, &ov, 1, &r2, &err), FZ_OK, "%s", err.msg);
+  cr_expect_float_eq(r2.s0.w[2], 2 * M_PI * 10.0, 1e-12);
+  fz_run_config_free(&r2);
+  fz_run_config_free(&rc);
+}
+
+Test(config, sweep_parameter_must_be_a_key) {
+  const char *p = write_cfg("c.cfg", "fragment = { semi_axes_mm = [10.0, 6.0, 4.0]; };\n"
+                                     "sweep = { parameter = \"launch.sped\"; values = [1.0]; };\n");
+  fz_run_config rc;
+  fz_error err;
+  cr_assert_eq(fz_run_config_load(p, NULL, 0, &rc, &err), FZ_EINPUT);
+  cr_expect_not_null(strstr(err.msg, "c.cfg:2: sweep.parameter"), "%s", err.msg);
+}
