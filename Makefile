@@ -50,11 +50,11 @@ endif
 all: $(LIB) $(PROG)
 	@mkdir -p lib && cp $(LIB) lib/libfragzone.a
 
-$(BUILD)/src/%.o: src/%.c include/fragzone.h $(wildcard src/*.h)
+$(BUILD)/src/%.o: src/%.c $(wildcard include/*.h) $(wildcard src/*.h)
 	@mkdir -p $(dir $@)
 	$(CC) $(CFLAGS) -c $< -o $@
 
-$(BUILD)/tests/%.o: tests/%.c include/fragzone.h $(wildcard src/*.h tests/*.h)
+$(BUILD)/tests/%.o: tests/%.c $(wildcard include/*.h) $(wildcard src/*.h tests/*.h)
 	@mkdir -p $(dir $@)
 	$(CC) $(CFLAGS) $(shell pkg-config --cflags criterion) -c $< -o $@
 

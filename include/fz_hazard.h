@@ -1,0 +1,426 @@
+/*
+ * fz_hazard.h -- the Monte Carlo hazard core of libfragzone: the munition and
+ * its fragments (warhead), the fragment sampler (sample) and the danger-zone
+ * accumulator (zone). MODEL.md sections 7 and 8 are the contract.
+ *
+ * Data flow: fz_munition (segments + explosive) -> fz_sampler (per-segment
+ * Gurney speed, Mott masses, Taylor angle) -> fz_fragment (weight, shape and
+ * initial fz_state, ready for fz_fly) -> the caller flies it -> fz_zone_record
+ * (impact and ring crossings) -> fz_zone (grids, profiles, metrics with
+ * standard errors).
+ *
+ * Conventions (as in fragzone.h): SI units unless a name carries a unit;
+ * Earth frame x, y horizontal, z up. Functions that can fail return an
+ * fz_status and fill an fz_error whose message names the bad setting and the
+ * allowed range; nothing here prints, exits, reads files or keeps globals.
+ * An fz_sampler is read-only after creation and may be shared by threads; an
+ * fz_zone is written by one thread (feed it in a fixed order, see below).
+ *
+ * Weights: every sampled fragment carries w = the number of real fragments it
+ * stands for per detonation, so grid values are physical densities
+ * (fragments per m^2 per event) and the weights of one segment's samples sum
+ * exactly (to rounding) to its real fragment count between m_min and m_max.
+ */
+#ifndef FZ_HAZARD_H
+#define FZ_HAZARD_H
+
+#include "fragzone.h"
+
+#include <stdint.h>
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+/* ------------------------------------------------------------------ */
+/* Explosives (MODEL.md sec. 7, data/explosives.csv)                   */
+/* ------------------------------------------------------------------ */
+
+/** An explosive fill. */
+typedef struct {
+  char name[32];     /**< e.g. "TNT" (case-insensitive in lookups) */
+  double gurney;     /**< Gurney constant sqrt(2E) [m/s] */
+  double detonation; /**< detonation velocity D [m/s] */
+  double density;    /**< loading density [kg/m^3] */
+  double mott_b;     /**< Mott constant B [kg^1/2 m^-7/6]; 0 = not tabulated */
+} fz_explosive;
+
+/** The table of data/explosives.csv, compiled in (the core does no I/O);
+ *  *n receives the number of rows. Sources are cited in warhead.c. */
+const fz_explosive *fz_explosive_table(int *n);
+/** Copy the explosive called name (case-insensitive) into out. FZ_EINPUT
+ *  (listing the known names) if there is none. */
+fz_status fz_explosive_lookup(const char *name, fz_explosive *out, fz_error *err);
+/** Check an explosive's ranges (gurney in (0, 10000] m/s, detonation in
+ *  (0, 20000] m/s, density in (0, 5000] kg/m^3, mott_b >= 0). */
+fz_status fz_explosive_check(const fz_explosive *e, fz_error *err);
+
+/* ------------------------------------------------------------------ */
+/* Gurney, Mott, Taylor (MODEL.md sec. 7)                              */
+/* ------------------------------------------------------------------ */
+
+/* Gurney's M/C is metal (casing) mass over charge mass. An inert segment has
+ * M/C = INFINITY, and each function then returns 0 (never NaN). */
+
+/** Cylinder: V0 = sqrt(2E) (M/C + 1/2)^-1/2 [m/s]. metal_to_charge >= 0. */
+double fz_gurney_cylinder(double gurney, double metal_to_charge);
+/** Sphere: V0 = sqrt(2E) (M/C + 3/5)^-1/2 [m/s]. */
+double fz_gurney_sphere(double gurney, double metal_to_charge);
+/** Symmetric sandwich (two equal plates, M the metal of both):
+ *  V0 = sqrt(2E) (M/C + 1/3)^-1/2 [m/s]. */
+double fz_gurney_plate(double gurney, double metal_to_charge);
+/** Mott's scale mass: mu = (B t^(5/6) d^(1/3) (1 + t/d))^2 [kg], B in
+ *  kg^1/2 m^-7/6, wall thickness t and inner diameter d in m (all > 0). */
+double fz_mott_mu(double mott_b, double t, double d);
+/** Mott count of fragments with mass in [m_lo, m_hi]:
+ *  N0 (exp(-(m_lo/mu)^1/2) - exp(-(m_hi/mu)^1/2)), N0 = casing mass / (2 mu). */
+double fz_mott_count(double n0, double mu, double m_lo, double m_hi);
+/** Real fragments per event of a measured mass table with masses in
+ *  [m_lo, m_hi]: bins partly inside count in proportion to their log-mass
+ *  overlap (log-uniform within a bin, as the sampler draws them). */
+double fz_mass_table_count(const double *edges, const double *counts, int bins, double m_lo,
+                           double m_hi);
+/** Taylor angle delta [rad], sin(delta) = V0 / (2 D); NAN if V0 > 2 D. */
+double fz_taylor_angle(double v0, double detonation);
+
+/* ------------------------------------------------------------------ */
+/* The munition                                                        */
+/* ------------------------------------------------------------------ */
+
+typedef enum {
+  FZ_FILL_VOLUME = 0, /**< charge = inner volume x explosive density (default) */
+  FZ_FILL_MASS = 1,   /**< charge = fill_mass */
+  FZ_FILL_NONE = 2    /**< inert: no explosive; the segment gives no fragments */
+} fz_fill_mode;
+
+/**
+ * One axial segment of the casing: a frustum shell. Axial positions are
+ * measured along the munition axis (unit vector from base to nose) from the
+ * burst point; they may be negative. Diameters are those of circular cross
+ * sections; a pointed nose is given a small tip diameter.
+ */
+typedef struct {
+  double x0, x1;         /**< axial start and end [m], x1 > x0 */
+  double d_out0, d_out1; /**< outer diameter at x0 and at x1 [m], > 0 */
+  double t_wall;         /**< radial wall thickness [m]: > 0 gives the inner diameters
+                              d_out - 2 t_wall; 0 = use d_in0, d_in1. Default 0. */
+  double d_in0, d_in1;   /**< inner diameters [m], 0 <= d_in < d_out (when t_wall = 0) */
+  double rho_casing;     /**< casing density [kg/m^3]. Default 7850 (steel). */
+  fz_fill_mode fill;     /**< Default FZ_FILL_VOLUME. */
+  double fill_mass;      /**< FZ_FILL_MASS: explosive mass [kg], > 0 */
+  double mott_mu;        /**< > 0: Mott mu [kg], overriding B. Default 0. */
+  double mott_b;         /**< > 0: Mott B [kg^1/2 m^-7/6] overriding the explosive's. Default 0. */
+  /** Optional measured mass table (e.g. an arena test): mass_bins bins with
+   *  edges mass_edges[0..mass_bins] [kg] (strictly increasing, > 0) and real
+   *  fragment counts per event mass_counts[0..mass_bins-1] (>= 0). 0 = Mott.
+   *  The arrays are copied by fz_sampler_create. */
+  int mass_bins;
+  const double *mass_edges;
+  const double *mass_counts;
+} fz_segment;
+
+/** Fill a segment with the defaults above (all geometry 0: must be set). */
+void fz_segment_default(fz_segment *seg);
+
+typedef enum {
+  FZ_INIT_NOSE = 0, /**< nose fuze: the detonation travels from nose to base (default) */
+  FZ_INIT_BASE = 1  /**< base fuze: from base to nose */
+} fz_initiation;
+
+/** A munition at the moment of burst. Not owned: segments stay the caller's. */
+typedef struct {
+  double burst[3];          /**< burst point, the axial origin: x, y, z = height [m] */
+  double elevation;         /**< axis (base to nose) above the horizontal [rad]. Default 0. */
+  double azimuth;           /**< axis azimuth from +x toward +y [rad]. Default 0. */
+  double velocity[3];       /**< the munition's own velocity, added to every fragment [m/s] */
+  fz_initiation initiation; /**< Default FZ_INIT_NOSE. */
+  fz_explosive explosive;   /**< Default TNT of the compiled table. */
+  int n_segments;           /**< 1 to FZ_MAX_SEGMENTS */
+  const fz_segment *segments;
+} fz_munition;
+
+#define FZ_MAX_SEGMENTS 256
+
+/** Defaults above: burst at the origin, horizontal axis along +x, at rest, TNT. */
+void fz_munition_default(fz_munition *m);
+
+/** What a segment gives, derived from its geometry (fz_segment_info). */
+typedef struct {
+  double x0, x1;           /**< axial extent [m] (as the segment gives it) */
+  double length;           /**< axial length x1 - x0 [m] */
+  double r_out0, r_out1;   /**< outer radii at x0, x1 [m] */
+  double r_in0, r_in1;     /**< inner radii [m] */
+  double cone;             /**< outer-surface slope atan((r_out1 - r_out0)/length) [rad]: the
+                                casing normal tilts by -cone toward -axis (back for a widening cone) */
+  double casing_mass;      /**< C: frustum shell volume x rho_casing [kg] */
+  double charge_mass;      /**< explosive mass [kg] (0 inert) */
+  double charge_to_casing; /**< charge / casing mass (0 inert). Gurney's M/C is its inverse. */
+  int inert;               /**< 1: no explosive; v0 = taylor = count = 0, never sampled */
+  double v0;               /**< Gurney cylinder speed [m/s] */
+  double taylor;           /**< Taylor angle [rad] */
+  double t_mott, d_mott;   /**< mean radial wall thickness and inner diameter used by Mott [m] */
+  double mu;               /**< Mott mu [kg] (0 when a mass table replaces Mott) */
+  double n0;               /**< Mott N0 = C / (2 mu), or the table's total count */
+  double count;            /**< real fragments in [m_min, m_max] per event (weights sum to it) */
+} fz_segment_info;
+
+/** Check a munition (axis, explosive, every segment; messages name "segment[k].key"). */
+fz_status fz_munition_check(const fz_munition *m, fz_error *err);
+
+/* ------------------------------------------------------------------ */
+/* Fragment sampling settings                                          */
+/* ------------------------------------------------------------------ */
+
+typedef enum {
+  FZ_MASS_NATURAL = 0,       /**< masses drawn from the (truncated) distribution, equal weights */
+  FZ_MASS_LOG_STRATIFIED = 1 /**< equal samples per log-mass stratum, weights = stratum count /
+                                  its samples (importance sampling of the heavy tail) */
+} fz_mass_sampling;
+
+typedef enum {
+  FZ_SHAPE_BALLISTIC = 0, /**< b/a from ba_min..ba_max, c/a solved from ballistic density k */
+  FZ_SHAPE_RATIOS = 1     /**< b/a and c/a uniform in their ranges (min = max: fixed) */
+} fz_shape_mode;
+
+typedef enum {
+  FZ_LAUNCH_UNIFORM = 0, /**< launch point uniform in the axial coordinate of the segment */
+  FZ_LAUNCH_CENTRE = 1   /**< launch point at the segment's axial centre */
+} fz_launch_mode;
+
+/** How fragments are drawn. */
+typedef struct {
+  long samples;              /**< simulated fragments per segment. Default 1000. */
+  double m_min, m_max;       /**< fragment mass range [kg]. Default 1e-4 (0.1 g) and 2. */
+  fz_mass_sampling sampling; /**< Default FZ_MASS_LOG_STRATIFIED. */
+  int strata;                /**< log-mass strata (Mott). Default 20. With a mass table the
+                                  strata are its (non-empty) bins. Strata are contiguous
+                                  index blocks; with samples a multiple of strata x the zone's
+                                  groups every jackknife group holds the same share of every
+                                  stratum and the jackknife is exact; otherwise it is slightly
+                                  conservative (badly so if samples per stratum < groups). */
+  fz_shape_mode shape;       /**< Default FZ_SHAPE_BALLISTIC. */
+  double ba_min, ba_max;     /**< b/a range, in (0, 1]. Default 0.6, 0.6. */
+  double ca_min, ca_max;     /**< c/a range (FZ_SHAPE_RATIOS), in (0, 1]. Default 0.13, 0.13. */
+  double k_ballistic;        /**< ballistic density m / (S/4)^(3/2) [kg/m^3]. Default 2500
+                                  (2.5 g/cm^3, natural steel fragments, DDESB TP-12). */
+  double rho_fragment;       /**< fragment material density [kg/m^3]. Default 7850. */
+  double omega_max;          /**< spin: each body component uniform in [-omega_max, omega_max]
+                                  [rad/s]. Default 2 pi 50 (50 rev/s, the paper). */
+  int spin_fixed;            /**< 1: every fragment gets spin[] instead. Default 0. */
+  double spin[3];            /**< fixed body angular velocity [rad/s] */
+  double v0_sigma;           /**< relative Gaussian scatter of V0. Default 0. */
+  double polar_sigma;        /**< Gaussian scatter of the ejection angle in the meridian
+                                  plane [rad]. Default 0. */
+  fz_launch_mode launch;     /**< Default FZ_LAUNCH_UNIFORM. */
+} fz_frag_opts;
+
+void fz_frag_opts_default(fz_frag_opts *o);
+fz_status fz_frag_opts_check(const fz_frag_opts *o, fz_error *err);
+
+/* ------------------------------------------------------------------ */
+/* Random numbers (Random123 Philox 4x64-10)                           */
+/* ------------------------------------------------------------------ */
+
+/**
+ * Four uniforms in the open interval (0, 1) from philox4x64 with key
+ * (seed, segment) and counter (index, block, 0, 0): a pure function, so a
+ * fragment's numbers do not depend on which thread or rank draws them.
+ */
+void fz_philox_uniforms(uint64_t seed, uint64_t segment, uint64_t index, uint64_t block,
+                        double u[4]);
+
+/* ------------------------------------------------------------------ */
+/* The sampler (MODEL.md sec. 7)                                       */
+/* ------------------------------------------------------------------ */
+
+/** One simulated fragment. */
+typedef struct {
+  int segment;    /**< segment index */
+  long index;     /**< fragment index within the segment, 0 .. samples-1 */
+  int stratum;    /**< mass stratum (Mott; 0 for natural) or mass-table bin */
+  double weight;  /**< real fragments per event it stands for */
+  double mass;    /**< [kg] */
+  double a, b, c; /**< semi-axes [m] */
+  double v0;      /**< launch speed relative to the munition [m/s] */
+  double dir[3];  /**< unit launch direction relative to the munition, Earth frame */
+  double spin[3]; /**< body angular velocity [rad/s] */
+  fz_state s0;    /**< initial state for fz_fly (position on the casing, velocity
+                       v0 dir + munition velocity, uniform attitude, spin) */
+} fz_fragment;
+
+/** A prepared sampler: per-segment properties and the shape solution.
+ *  Owns copies of everything it needs; read-only after creation. */
+typedef struct fz_sampler fz_sampler;
+
+/** Check m and o, derive every segment and build the sampler. */
+fz_sampler *fz_sampler_create(const fz_munition *m, const fz_frag_opts *o, uint64_t seed,
+                              fz_error *err);
+void fz_sampler_free(fz_sampler *s);
+int fz_sampler_segments(const fz_sampler *s);
+/** Derived properties of segment k (NULL if k is out of range). */
+const fz_segment_info *fz_sampler_segment_info(const fz_sampler *s, int k);
+/** Sum of the segments' real fragment counts per event. */
+double fz_sampler_fragments_real(const fz_sampler *s);
+/** Draw fragment index of segment k (0 <= index < samples). Pure: the same
+ *  (seed, k, index) always gives the same fragment. FZ_EINPUT for an inert
+ *  segment (skip those: info->inert) or an index out of range. */
+fz_status fz_sampler_draw(const fz_sampler *s, int k, long index, fz_fragment *out, fz_error *err);
+/** The fragment's body (mass given, uniform-ellipsoid inertia). */
+fz_status fz_fragment_body(const fz_fragment *f, fz_body *body, fz_error *err);
+
+/** Derived properties of one segment without building a sampler (for reports). */
+fz_status fz_segment_info_compute(const fz_munition *m, int k, const fz_frag_opts *o,
+                                  fz_segment_info *out, fz_error *err);
+
+/** Ballistic density k = m / (S/4)^(3/2) of an ellipsoid of density rho [kg/m^3]. */
+double fz_ballistic_density(double a, double b, double c, double rho);
+/** The c/a in (0, b/a] giving ballistic density k at this b/a (monotone root
+ *  solve to 1e-12). FZ_EINPUT if k is not reachable (k too large). */
+fz_status fz_ballistic_c_over_a(double k, double rho, double b_over_a, double *c_over_a,
+                                fz_error *err);
+
+/* ------------------------------------------------------------------ */
+/* The danger-zone accumulator (MODEL.md sec. 8)                       */
+/* ------------------------------------------------------------------ */
+
+/** Grid and criterion settings. */
+typedef struct {
+  double centre[2];    /**< ground point below the burst, centre of both grids [m]. Default 0. */
+  double half_extent;  /**< the Cartesian grid covers centre +- half_extent in x and y [m].
+                            Default 500. */
+  double cell;         /**< Cartesian cell size [m] (the cells are laid out symmetrically
+                            about the centre, rounding the extent up). Default 5. */
+  double dr;           /**< polar ring width [m]. Default 10. */
+  int n_r;             /**< rings, 1 to FZ_MAX_RINGS (one target-flux radius each). Default 64. */
+  int n_phi;           /**< azimuth sectors from +x toward +y, 1 to 3600. Default 36. */
+  double e_crit;       /**< hazardous energy [J]. Default 79 (DDESB 58 ft-lb). */
+  double density_crit; /**< HFD density [1/m^2]. Default 1/55.7 (DDESB 1 per 600 ft^2). */
+  double h_target;     /**< target height [m]. Default 1.8. */
+  double a_target;     /**< A_T, presented area of a standing person [m^2]. Default 0.58. */
+  double a_top;        /**< A_top, area presented from above [m^2]. Default 0.1. */
+  double p_lethal;     /**< P_L in (0, 1). Default 0.5. */
+  int groups;          /**< jackknife groups G (group = fragment index mod G), 2 to 10000.
+                            Default 20. */
+} fz_zone_opts;
+
+void fz_zone_opts_default(fz_zone_opts *o);
+fz_status fz_zone_opts_check(const fz_zone_opts *o, fz_error *err);
+/** Put the ring radii of the target flux (the polar ring centres (j + 1/2) dr)
+ *  into fo->rings / fo->n_rings, so that fz_fly reports their crossings. */
+void fz_zone_flight_rings(const fz_zone_opts *o, fz_flight_opts *fo);
+
+/** First crossing of one target-flux ring (see fz_zone_record). */
+typedef struct {
+  int crossed; /**< 0: never reached */
+  double h;    /**< height above the ground at the crossing [m] */
+  double ke;   /**< translational kinetic energy at the crossing [J] */
+  double phi;  /**< azimuth of the crossing point about the zone centre [rad] */
+} fz_zone_crossing;
+
+/** One flight, as the accumulator needs it. */
+typedef struct {
+  int segment;
+  long index;    /**< fragment index within its segment: jackknife group = index mod G */
+  double weight; /**< real fragments per event */
+  fz_end end;    /**< FZ_END_GROUND: counted in grids; TMAX and FAILED: counted apart */
+  double x, y;   /**< impact point [m] */
+  double energy; /**< translational kinetic energy at impact [J] */
+  int n_rings;   /**< 0 (no target flux) or the zone's n_r */
+  fz_zone_crossing ring[FZ_MAX_RINGS]; /**< crossing of ring centre radius (j + 1/2) dr */
+} fz_zone_record;
+
+/** Fill a record from a fragment and its flight. With fo->n_rings > 0 the
+ *  rings must be those of fz_zone_flight_rings (FZ_EINPUT otherwise); with 0
+ *  the record carries no target-flux data. fz_ring has no position, so the
+ *  crossing azimuth is that of the point at the ring's distance from the
+ *  launch point along the launch-to-end direction (paths are nearly straight
+ *  in plan; wind drift moves it at most into a neighbouring sector). */
+fz_status fz_zone_record_from_flight(const fz_zone_opts *zo, const fz_fragment *f,
+                                     const fz_flight_result *res, const fz_flight_opts *fo,
+                                     fz_zone_record *rec, fz_error *err);
+
+/** A metric and its Monte Carlo standard error. */
+typedef struct {
+  double value;
+  double se;       /**< jackknife standard error; NAN where there is none */
+  int beyond_grid; /**< 1: the criterion still holds at the grid's edge, value = r_max */
+} fz_metric;
+
+typedef struct {
+  fz_metric hfd_ground_m;           /**< ring-averaged hazardous ground density HFD [m] */
+  fz_metric hfd_ground_sector_m;    /**< worst azimuth sector [m] */
+  fz_metric hfd_target_m;           /**< ring-averaged hazardous target flux HFD [m] */
+  fz_metric hfd_target_sector_m;    /**< worst sector [m] */
+  fz_metric lethal_radius_m;        /**< largest range with P >= P_L, ring profile [m] */
+  fz_metric lethal_radius_sector_m; /**< worst sector [m] */
+  fz_metric lethal_area_m2;         /**< integral of P over the polar grid [m^2] */
+  fz_metric max_range_m;            /**< largest impact range [m] (no se) */
+  fz_metric range_q99_m;            /**< weighted 99 % quantile of impact range [m] */
+  fz_metric range_q999_m;           /**< weighted 99.9 % quantile [m] */
+  fz_metric fragments_real;         /**< sum of the weights of all flights, per event */
+  long flights, flights_landed, flights_tmax, flights_failed;
+  double weight_tmax, weight_failed; /**< real fragments per event lost to t_max / failures */
+} fz_zone_metrics;
+
+/** The accumulator's results; arrays belong to the fz_zone (valid until
+ *  fz_zone_free or the next fz_zone_add). Cartesian arrays are [iy * nx + ix]
+ *  (shape ny x nx), polar ones [j * n_phi + k] (ring j, sector k). */
+typedef struct {
+  int nx, ny;
+  const double *x_edges, *y_edges;                  /**< nx + 1, ny + 1 [m] */
+  const double *density_all;                        /**< [1/m^2 per event] */
+  const double *density_hazard;                     /**< energy >= e_crit [1/m^2 per event] */
+  const double *density_all_se, *density_hazard_se; /**< sqrt(sum w^2) / area */
+  const double *ke_mean;                            /**< weighted mean impact energy [J] */
+  const double *ke_max;                             /**< [J] */
+  const long *samples;                              /**< simulated fragments per cell */
+
+  int n_r, n_phi;
+  const double *r_edges;   /**< n_r + 1 [m] */
+  const double *phi_edges; /**< n_phi + 1 [rad] */
+  const double *r;         /**< ring centres = target-flux radii [m] */
+  const double *polar_density_all, *polar_density_hazard; /**< [1/m^2 per event] */
+  const double *polar_density_all_se, *polar_density_hazard_se;
+  const double *flux_target_all, *flux_target_hazard; /**< per m^2 of target surface
+                                                           r dphi h_target, per event */
+  const double *p_hit; /**< P = 1 - exp(-(q_t A_T + q_g A_top)) per polar cell */
+
+  /* Ring profiles (n_r values each) with jackknife standard errors. */
+  const double *prof_density_all, *prof_density_all_se;
+  const double *prof_density_hazard, *prof_density_hazard_se;
+  const double *prof_flux_all, *prof_flux_all_se;
+  const double *prof_flux_hazard, *prof_flux_hazard_se;
+  const double *prof_p_hit, *prof_p_hit_se;
+
+  fz_zone_metrics metrics;
+} fz_zone_output;
+
+/** The accumulator (grids, per-group ring and sector sums, range histogram). */
+typedef struct fz_zone fz_zone;
+
+fz_zone *fz_zone_create(const fz_zone_opts *o, fz_error *err);
+void fz_zone_free(fz_zone *z);
+/** Add one flight. Floating-point sums depend on the order: feed records in a
+ *  fixed order (e.g. segment by segment, index by index) for bit-identical
+ *  results with any thread count. FZ_EINPUT for a malformed record. */
+fz_status fz_zone_add(fz_zone *z, const fz_zone_record *r, fz_error *err);
+/** Compute grids, profiles and metrics from what was added so far. */
+fz_status fz_zone_finish(fz_zone *z, fz_zone_output *out, fz_error *err);
+
+/** The radius where a ring profile y (n values at centres r, ring edges
+ *  edges[0..n]) last falls below threshold: the outermost ring a with
+ *  y[a] >= threshold, then linear interpolation of ln y between the centres
+ *  of a and a + 1; an empty ring a + 1 (y = 0) gives the outer edge of a.
+ *  0 if no ring reaches the threshold; edges[n] with *beyond = 1 if the
+ *  outermost ring does. */
+double fz_profile_crossing(const double *r, const double *edges, const double *y, int n,
+                           double threshold, int *beyond);
+
+/** Delete-one-group jackknife standard error of G replicates theta_minus[g]
+ *  (the statistic with group g left out): sqrt((G-1)/G sum (theta_-g - mean)^2). */
+double fz_jackknife_se(const double *theta_minus, int G);
+
+#ifdef __cplusplus
+}
+#endif
+#endif

@@ -1,0 +1,654 @@
+/* zone.c -- the danger-zone accumulator (MODEL.md sec. 8): ground impact densities on a
+ * Cartesian and a polar grid, target flux through vertical cylinders at the polar ring
+ * centres, hit probability, and the metrics (HFD, lethal radius and area, range quantiles)
+ * with Monte Carlo standard errors.
+ *
+ * Statistics. Each record carries its weight w (real fragments per event), so a cell's
+ * density is sum(w) / area and its standard error sqrt(sum w^2) / area (the variance of a
+ * sum of independent weighted indicators). Metrics are non-linear in the densities, so they
+ * get a delete-one-group jackknife: the flights are split into G groups by fragment index
+ * mod G (deterministic, independent of threads); the accumulator keeps per-group polar sums
+ * of the hazardous ground impacts and target crossings, per-group ring sums of all impacts,
+ * and per-group range histograms; replicate g recomputes the metric from the totals minus
+ * group g, scaled by G/(G-1) (the remaining flights stand for the whole event), and
+ * se = sqrt((G-1)/G sum_g (theta_-g - mean)^2). For a sum this equals the batch-means
+ * error exactly.
+ *
+ * Memory is bounded by the grid sizes, whatever the number of flights: the per-flight
+ * table (/fragments) is the caller's to keep (it holds the fz_fragment and the
+ * fz_flight_result); range quantiles come from a log-spaced histogram (1000 bins per
+ * decade from 1 cm to 100 km: 0.23 % resolution in range). */
+#include "fz_hazard.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#define HIST_PER_DECADE 1000
+#define HIST_R0 0.01
+#define HIST_N (1 + 7 * HIST_PER_DECADE) /* bin 0: r < 1 cm; then up to 1e5 m */
+
+struct fz_zone {
+  fz_zone_opts o;
+  int nx, ny, nr, nphi, G;
+  double x_lo, y_lo;
+  /* Cartesian accumulators */
+  double *c_w, *c_w2, *c_wh, *c_wh2, *c_we, *c_emax;
+  long *c_n;
+  /* polar accumulators (nr * nphi): ground all / hazardous, target all / hazardous */
+  double *p_w, *p_w2, *p_wh, *p_wh2, *t_w, *t_w2, *t_wh, *t_wh2;
+  /* per group: polar hazardous ground and target (G * nr * nphi), ring sums of all ground
+   * impacts and all target crossings (G * nr), weights (G), range histograms (G * HIST_N) */
+  double *g_pwh, *g_twh, *g_pw, *g_tw, *g_weight, *g_hist;
+  double *hist;
+  double max_range, weight, weight_tmax, weight_failed;
+  long flights, landed, tmax, failed;
+  /* outputs and workspace */
+  double *x_edges, *y_edges, *d_all, *d_haz, *d_all_se, *d_haz_se, *ke_mean;
+  double *r_edges, *phi_edges, *rc, *pd_all, *pd_haz, *pd_all_se, *pd_haz_se, *q_all, *q_haz,
+      *p_hit;
+  double *prof[10];
+  double *ws, *rep_pwh, *rep_twh, *rep_hist, *theta;
+};
+
+void fz_zone_opts_default(fz_zone_opts *o) {
+  memset(o, 0, sizeof *o);
+  o->half_extent = 500.0;
+  o->cell = 5.0;
+  o->dr = 10.0;
+  o->n_r = 64;
+  o->n_phi = 36;
+  o->e_crit = 79.0;
+  o->density_crit = 1.0 / 55.7;
+  o->h_target = 1.8;
+  o->a_target = 0.58;
+  o->a_top = 0.1;
+  o->p_lethal = 0.5;
+  o->groups = 20;
+}
+
+static int bad(double x, double lo, double hi) {
+  return !isfinite(x) || x <= lo || x > hi;
+}
+
+#define MAX_CELLS 10000000L
+#define MAX_GROUP_CELLS 20000000L
+
+fz_status fz_zone_opts_check(const fz_zone_opts *o, fz_error *err) {
+  for (int i = 0; i < 2; i++)
+    if (!isfinite(o->centre[i]) || fabs(o->centre[i]) > 1e6)
+      return fz_error_set(err, FZ_EINPUT, "zone.centre[%d] = %g m: must be within [-1e6, 1e6]", i,
+                          o->centre[i]);
+  if (bad(o->half_extent, 0, 1e5))
+    return fz_error_set(err, FZ_EINPUT, "zone.half_extent = %g m: must be within (0, 1e5]",
+                        o->half_extent);
+  if (bad(o->cell, 0, o->half_extent * 2))
+    return fz_error_set(err, FZ_EINPUT, "zone.cell = %g m: must be within (0, 2 half_extent = %g]",
+                        o->cell, 2 * o->half_extent);
+  const double n = ceil(2 * o->half_extent / o->cell - 1e-9);
+  if (n * n > (double)MAX_CELLS)
+    return fz_error_set(err, FZ_EINPUT,
+                        "zone.cell = %g m: gives %.0f x %.0f Cartesian cells, at most %ld allowed "
+                        "(cell >= %g m for this extent)",
+                        o->cell, n, n, MAX_CELLS, 2 * o->half_extent / sqrt((double)MAX_CELLS));
+  if (bad(o->dr, 0, 1e5))
+    return fz_error_set(err, FZ_EINPUT, "zone.dr = %g m: must be within (0, 1e5]", o->dr);
+  if (o->n_r < 1 || o->n_r > FZ_MAX_RINGS)
+    return fz_error_set(err, FZ_EINPUT,
+                        "zone.n_r = %d: must be within [1, %d] (each ring is a target-flux radius "
+                        "of the flight, FZ_MAX_RINGS); widen zone.dr for a larger range",
+                        o->n_r, FZ_MAX_RINGS);
+  if (o->n_phi < 1 || o->n_phi > 3600)
+    return fz_error_set(err, FZ_EINPUT, "zone.n_phi = %d: must be within [1, 3600]", o->n_phi);
+  if (!isfinite(o->e_crit) || o->e_crit < 0 || o->e_crit > 1e9)
+    return fz_error_set(err, FZ_EINPUT, "zone.e_crit = %g J: must be within [0, 1e9]", o->e_crit);
+  if (bad(o->density_crit, 0, 1e6))
+    return fz_error_set(err, FZ_EINPUT, "zone.density_crit = %g 1/m^2: must be within (0, 1e6]",
+                        o->density_crit);
+  if (bad(o->h_target, 0, 100))
+    return fz_error_set(err, FZ_EINPUT, "zone.h_target = %g m: must be within (0, 100]",
+                        o->h_target);
+  if (!isfinite(o->a_target) || o->a_target < 0 || o->a_target > 100)
+    return fz_error_set(err, FZ_EINPUT, "zone.a_target = %g m^2: must be within [0, 100]",
+                        o->a_target);
+  if (!isfinite(o->a_top) || o->a_top < 0 || o->a_top > 100)
+    return fz_error_set(err, FZ_EINPUT, "zone.a_top = %g m^2: must be within [0, 100]", o->a_top);
+  if (!(o->p_lethal > 0 && o->p_lethal < 1))
+    return fz_error_set(err, FZ_EINPUT, "zone.p_lethal = %g: must be within (0, 1)", o->p_lethal);
+  if (o->groups < 2 || o->groups > 10000)
+    return fz_error_set(err, FZ_EINPUT, "zone.groups = %d: must be within [2, 10000]", o->groups);
+  if ((double)o->groups * o->n_r * o->n_phi > (double)MAX_GROUP_CELLS)
+    return fz_error_set(err, FZ_EINPUT,
+                        "zone.groups = %d: groups x n_r x n_phi = %.0f, at most %ld allowed",
+                        o->groups, (double)o->groups * o->n_r * o->n_phi, MAX_GROUP_CELLS);
+  return FZ_OK;
+}
+
+void fz_zone_flight_rings(const fz_zone_opts *o, fz_flight_opts *fo) {
+  fo->n_rings = o->n_r;
+  for (int j = 0; j < o->n_r; j++)
+    fo->rings[j] = (j + 0.5) * o->dr;
+}
+
+fz_status fz_zone_record_from_flight(const fz_zone_opts *zo, const fz_fragment *f,
+                                     const fz_flight_result *res, const fz_flight_opts *fo,
+                                     fz_zone_record *rec, fz_error *err) {
+  memset(rec, 0, sizeof *rec);
+  rec->segment = f->segment;
+  rec->index = f->index;
+  rec->weight = f->weight;
+  rec->end = res->end;
+  rec->x = res->final.r[0];
+  rec->y = res->final.r[1];
+  rec->energy = res->ke_trans;
+  if (fo->n_rings == 0)
+    return FZ_OK;
+  if (fo->n_rings != zo->n_r || res->n_rings != zo->n_r)
+    return fz_error_set(err, FZ_EINPUT,
+                        "flight rings: %d given, the zone has %d (use fz_zone_flight_rings)",
+                        fo->n_rings, zo->n_r);
+  for (int j = 0; j < zo->n_r; j++)
+    if (fabs(fo->rings[j] - (j + 0.5) * zo->dr) > 1e-9 * zo->dr)
+      return fz_error_set(err, FZ_EINPUT,
+                          "flight ring %d at %g m: the zone's ring centre is %g m (use "
+                          "fz_zone_flight_rings)",
+                          j, fo->rings[j], (j + 0.5) * zo->dr);
+  rec->n_rings = zo->n_r;
+  double d[2] = {res->final.r[0] - f->s0.r[0], res->final.r[1] - f->s0.r[1]};
+  double n = hypot(d[0], d[1]);
+  if (!(n > 1e-9)) { /* ended where it started (straight up and down): launch direction */
+    d[0] = f->dir[0];
+    d[1] = f->dir[1];
+    n = hypot(d[0], d[1]);
+    if (!(n > 0)) {
+      d[0] = 1;
+      n = 1;
+    }
+  }
+  for (int j = 0; j < zo->n_r; j++) {
+    const fz_ring *g = &res->rings[j];
+    fz_zone_crossing *c = &rec->ring[j];
+    c->crossed = g->crossed;
+    if (!g->crossed)
+      continue;
+    c->h = g->z - fo->z_ground;
+    c->ke = g->ke;
+    const double px = f->s0.r[0] + g->radius * d[0] / n - zo->centre[0];
+    const double py = f->s0.r[1] + g->radius * d[1] / n - zo->centre[1];
+    c->phi = atan2(py, px);
+  }
+  return FZ_OK;
+}
+
+void fz_zone_free(fz_zone *z) {
+  if (!z)
+    return;
+  double *arrs[] = {z->c_w,      z->c_w2,     z->c_wh,     z->c_wh2,     z->c_we,      z->c_emax,
+                    z->p_w,      z->p_w2,     z->p_wh,     z->p_wh2,     z->t_w,       z->t_w2,
+                    z->t_wh,     z->t_wh2,    z->g_pwh,    z->g_twh,     z->g_pw,      z->g_tw,
+                    z->g_weight, z->g_hist,   z->hist,     z->x_edges,   z->y_edges,   z->d_all,
+                    z->d_haz,    z->d_all_se, z->d_haz_se, z->ke_mean,   z->r_edges,   z->phi_edges,
+                    z->rc,       z->pd_all,   z->pd_haz,   z->pd_all_se, z->pd_haz_se, z->q_all,
+                    z->q_haz,    z->p_hit,    z->ws,       z->rep_pwh,   z->rep_twh,   z->rep_hist,
+                    z->theta};
+  for (size_t i = 0; i < sizeof arrs / sizeof arrs[0]; i++)
+    free(arrs[i]);
+  for (int i = 0; i < 10; i++)
+    free(z->prof[i]);
+  free(z->c_n);
+  free(z);
+}
+
+fz_zone *fz_zone_create(const fz_zone_opts *o, fz_error *err) {
+  if (fz_zone_opts_check(o, err))
+    return NULL;
+  fz_zone *z = calloc(1, sizeof *z);
+  if (!z) {
+    fz_error_set(err, FZ_ENOMEM, "out of memory (zone)");
+    return NULL;
+  }
+  z->o = *o;
+  z->nx = z->ny = (int)ceil(2 * o->half_extent / o->cell - 1e-9);
+  z->x_lo = o->centre[0] - 0.5 * z->nx * o->cell;
+  z->y_lo = o->centre[1] - 0.5 * z->ny * o->cell;
+  z->nr = o->n_r;
+  z->nphi = o->n_phi;
+  z->G = o->groups;
+  const size_t nc = (size_t)z->nx * (size_t)z->ny, np = (size_t)z->nr * (size_t)z->nphi;
+  const size_t G = (size_t)z->G, nr = (size_t)z->nr;
+  int ok = 1;
+#define ALLOC(p, n) ok = ok && ((p) = calloc((n), sizeof *(p))) != NULL
+  ALLOC(z->c_w, nc);
+  ALLOC(z->c_w2, nc);
+  ALLOC(z->c_wh, nc);
+  ALLOC(z->c_wh2, nc);
+  ALLOC(z->c_we, nc);
+  ALLOC(z->c_emax, nc);
+  ALLOC(z->c_n, nc);
+  ALLOC(z->p_w, np);
+  ALLOC(z->p_w2, np);
+  ALLOC(z->p_wh, np);
+  ALLOC(z->p_wh2, np);
+  ALLOC(z->t_w, np);
+  ALLOC(z->t_w2, np);
+  ALLOC(z->t_wh, np);
+  ALLOC(z->t_wh2, np);
+  ALLOC(z->g_pwh, G * np);
+  ALLOC(z->g_twh, G * np);
+  ALLOC(z->g_pw, G * nr);
+  ALLOC(z->g_tw, G * nr);
+  ALLOC(z->g_weight, G);
+  ALLOC(z->g_hist, G * HIST_N);
+  ALLOC(z->hist, HIST_N);
+  ALLOC(z->x_edges, (size_t)z->nx + 1);
+  ALLOC(z->y_edges, (size_t)z->ny + 1);
+  ALLOC(z->d_all, nc);
+  ALLOC(z->d_haz, nc);
+  ALLOC(z->d_all_se, nc);
+  ALLOC(z->d_haz_se, nc);
+  ALLOC(z->ke_mean, nc);
+  ALLOC(z->r_edges, nr + 1);
+  ALLOC(z->phi_edges, (size_t)z->nphi + 1);
+  ALLOC(z->rc, nr);
+  ALLOC(z->pd_all, np);
+  ALLOC(z->pd_haz, np);
+  ALLOC(z->pd_all_se, np);
+  ALLOC(z->pd_haz_se, np);
+  ALLOC(z->q_all, np);
+  ALLOC(z->q_haz, np);
+  ALLOC(z->p_hit, np);
+  for (int i = 0; i < 10; i++)
+    ALLOC(z->prof[i], nr);
+  ALLOC(z->ws, 8 * nr + 8);
+  ALLOC(z->rep_pwh, np);
+  ALLOC(z->rep_twh, np);
+  ALLOC(z->rep_hist, HIST_N);
+  ALLOC(z->theta, G * 16);
+#undef ALLOC
+  if (!ok) {
+    fz_zone_free(z);
+    fz_error_set(err, FZ_ENOMEM, "out of memory (zone grids)");
+    return NULL;
+  }
+  for (int i = 0; i <= z->nx; i++)
+    z->x_edges[i] = z->x_lo + i * o->cell;
+  for (int i = 0; i <= z->ny; i++)
+    z->y_edges[i] = z->y_lo + i * o->cell;
+  for (int j = 0; j <= z->nr; j++)
+    z->r_edges[j] = j * o->dr;
+  for (int j = 0; j < z->nr; j++)
+    z->rc[j] = (j + 0.5) * o->dr;
+  for (int k = 0; k <= z->nphi; k++)
+    z->phi_edges[k] = 2.0 * M_PI * k / z->nphi;
+  return z;
+}
+
+static int hist_bin(double r) {
+  if (r < HIST_R0)
+    return 0;
+  const int b = 1 + (int)floor(HIST_PER_DECADE * log10(r / HIST_R0));
+  return b < HIST_N ? b : HIST_N - 1;
+}
+static double hist_edge(int b) {
+  return b == 0 ? 0.0 : HIST_R0 * pow(10.0, (double)(b - 1) / HIST_PER_DECADE);
+}
+
+static int sector_of(const fz_zone *z, double phi) {
+  double p = fmod(phi, 2.0 * M_PI);
+  if (p < 0)
+    p += 2.0 * M_PI;
+  const int k = (int)floor(p / (2.0 * M_PI) * z->nphi);
+  return k < 0 ? 0 : (k >= z->nphi ? z->nphi - 1 : k);
+}
+
+fz_status fz_zone_add(fz_zone *z, const fz_zone_record *r, fz_error *err) {
+  if (!isfinite(r->weight) || r->weight < 0)
+    return fz_error_set(err, FZ_EINPUT, "record (segment %d, index %ld): weight = %g: must be >= 0",
+                        r->segment, r->index, r->weight);
+  if (r->index < 0)
+    return fz_error_set(err, FZ_EINPUT, "record: index = %ld: must be >= 0", r->index);
+  if (r->end != FZ_END_GROUND && r->end != FZ_END_TMAX && r->end != FZ_END_FAILED)
+    return fz_error_set(err, FZ_EINPUT, "record (segment %d, index %ld): end = %d: unknown",
+                        r->segment, r->index, (int)r->end);
+  if (r->end == FZ_END_GROUND &&
+      (!isfinite(r->x) || !isfinite(r->y) || !isfinite(r->energy) || r->energy < 0))
+    return fz_error_set(err, FZ_EINPUT,
+                        "record (segment %d, index %ld): impact x = %g, y = %g, energy = %g: "
+                        "must be finite, energy >= 0",
+                        r->segment, r->index, r->x, r->y, r->energy);
+  if (r->n_rings != 0 && r->n_rings != z->nr)
+    return fz_error_set(err, FZ_EINPUT,
+                        "record (segment %d, index %ld): n_rings = %d: must be 0 or the zone's "
+                        "n_r = %d",
+                        r->segment, r->index, r->n_rings, z->nr);
+  const int g = (int)(r->index % z->G);
+  const double w = r->weight, w2 = w * w;
+  const size_t np = (size_t)z->nr * z->nphi;
+  z->flights++;
+  z->weight += w;
+  z->g_weight[g] += w;
+  if (r->end == FZ_END_FAILED) {
+    /* counted and reported, not binned: its partial path is not trusted */
+    z->failed++;
+    z->weight_failed += w;
+    return FZ_OK;
+  }
+  /* target crossings (a flight still airborne at t_max did cross its rings) */
+  for (int j = 0; j < r->n_rings; j++) {
+    const fz_zone_crossing *c = &r->ring[j];
+    if (!c->crossed || !(c->h >= 0 && c->h <= z->o.h_target) || !isfinite(c->phi))
+      continue;
+    const size_t i = (size_t)j * z->nphi + sector_of(z, c->phi);
+    z->t_w[i] += w;
+    z->t_w2[i] += w2;
+    z->g_tw[(size_t)g * z->nr + j] += w;
+    if (c->ke >= z->o.e_crit) {
+      z->t_wh[i] += w;
+      z->t_wh2[i] += w2;
+      z->g_twh[(size_t)g * np + i] += w;
+    }
+  }
+  if (r->end == FZ_END_TMAX) {
+    z->tmax++;
+    z->weight_tmax += w;
+    return FZ_OK;
+  }
+  z->landed++;
+  const int haz = r->energy >= z->o.e_crit;
+  /* Cartesian */
+  const double fx = floor((r->x - z->x_lo) / z->o.cell), fy = floor((r->y - z->y_lo) / z->o.cell);
+  if (fx >= 0 && fx < z->nx && fy >= 0 && fy < z->ny) {
+    const size_t i = (size_t)fy * z->nx + (size_t)fx;
+    z->c_w[i] += w;
+    z->c_w2[i] += w2;
+    z->c_we[i] += w * r->energy;
+    if (r->energy > z->c_emax[i])
+      z->c_emax[i] = r->energy;
+    z->c_n[i]++;
+    if (haz) {
+      z->c_wh[i] += w;
+      z->c_wh2[i] += w2;
+    }
+  }
+  /* polar and range */
+  const double dx = r->x - z->o.centre[0], dy = r->y - z->o.centre[1];
+  const double rr = hypot(dx, dy);
+  const double fj = floor(rr / z->o.dr);
+  if (fj < z->nr) {
+    const int j = (int)fj;
+    const size_t i = (size_t)j * z->nphi + sector_of(z, atan2(dy, dx));
+    z->p_w[i] += w;
+    z->p_w2[i] += w2;
+    z->g_pw[(size_t)g * z->nr + j] += w;
+    if (haz) {
+      z->p_wh[i] += w;
+      z->p_wh2[i] += w2;
+      z->g_pwh[(size_t)g * np + i] += w;
+    }
+  }
+  const int b = hist_bin(rr);
+  z->hist[b] += w;
+  z->g_hist[(size_t)g * HIST_N + b] += w;
+  if (rr > z->max_range)
+    z->max_range = rr;
+  return FZ_OK;
+}
+
+double fz_profile_crossing(const double *r, const double *edges, const double *y, int n, double thr,
+                           int *beyond) {
+  if (beyond)
+    *beyond = 0;
+  int a = n - 1;
+  while (a >= 0 && !(y[a] >= thr))
+    a--;
+  if (a < 0)
+    return 0.0;
+  if (a == n - 1) {
+    if (beyond)
+      *beyond = 1;
+    return edges[n];
+  }
+  if (!(y[a + 1] > 0))
+    return edges[a + 1];
+  /* ln y linear between the centres: exact for an exponential decay */
+  return r[a] + (r[a + 1] - r[a]) * log(y[a] / thr) / log(y[a] / y[a + 1]);
+}
+
+double fz_jackknife_se(const double *t, int G) {
+  double m = 0;
+  for (int g = 0; g < G; g++)
+    m += t[g];
+  m /= G;
+  double s = 0;
+  for (int g = 0; g < G; g++)
+    s += (t[g] - m) * (t[g] - m);
+  return sqrt((G - 1.0) / G * s);
+}
+
+/* The metrics that depend on the hazardous polar sums (pwh: ground, twh: target), scaled. */
+enum { M_HFD_G, M_HFD_GS, M_HFD_T, M_HFD_TS, M_LR, M_LRS, M_LA, M_N };
+
+static void polar_metrics(const fz_zone *z, const double *pwh, const double *twh, double scale,
+                          double v[M_N], int beyond[M_N]) {
+  const int nr = z->nr, nphi = z->nphi;
+  const fz_zone_opts *o = &z->o;
+  double *dg = z->ws, *qt = dg + nr, *lam = qt + nr, *sd = lam + nr, *sq = sd + nr, *sl = sq + nr;
+  const double lam_crit = -log1p(-o->p_lethal); /* P >= P_L  <=>  lambda >= -ln(1 - P_L) */
+  double area = 0;
+  for (int j = 0; j < nr; j++) {
+    double g = 0, t = 0;
+    for (int k = 0; k < nphi; k++) {
+      g += pwh[(size_t)j * nphi + k];
+      t += twh[(size_t)j * nphi + k];
+    }
+    const double ring =
+        M_PI * (z->r_edges[j + 1] * z->r_edges[j + 1] - z->r_edges[j] * z->r_edges[j]);
+    dg[j] = scale * g / ring;
+    qt[j] = scale * t / (2.0 * M_PI * z->rc[j] * o->h_target);
+    lam[j] = qt[j] * o->a_target + dg[j] * o->a_top;
+  }
+  v[M_HFD_G] = fz_profile_crossing(z->rc, z->r_edges, dg, nr, o->density_crit, &beyond[M_HFD_G]);
+  v[M_HFD_T] = fz_profile_crossing(z->rc, z->r_edges, qt, nr, o->density_crit, &beyond[M_HFD_T]);
+  v[M_LR] = fz_profile_crossing(z->rc, z->r_edges, lam, nr, lam_crit, &beyond[M_LR]);
+  v[M_HFD_GS] = v[M_HFD_TS] = v[M_LRS] = 0;
+  beyond[M_HFD_GS] = beyond[M_HFD_TS] = beyond[M_LRS] = 0;
+  const double dphi = 2.0 * M_PI / nphi;
+  for (int k = 0; k < nphi; k++) {
+    for (int j = 0; j < nr; j++) {
+      const double cell =
+          0.5 * dphi * (z->r_edges[j + 1] * z->r_edges[j + 1] - z->r_edges[j] * z->r_edges[j]);
+      sd[j] = scale * pwh[(size_t)j * nphi + k] / cell;
+      sq[j] = scale * twh[(size_t)j * nphi + k] / (z->rc[j] * dphi * o->h_target);
+      sl[j] = sq[j] * o->a_target + sd[j] * o->a_top;
+      area += -expm1(-sl[j]) * cell;
+    }
+    int b;
+    double x = fz_profile_crossing(z->rc, z->r_edges, sd, nr, o->density_crit, &b);
+    v[M_HFD_GS] = fmax(v[M_HFD_GS], x);
+    beyond[M_HFD_GS] |= b;
+    x = fz_profile_crossing(z->rc, z->r_edges, sq, nr, o->density_crit, &b);
+    v[M_HFD_TS] = fmax(v[M_HFD_TS], x);
+    beyond[M_HFD_TS] |= b;
+    x = fz_profile_crossing(z->rc, z->r_edges, sl, nr, lam_crit, &b);
+    v[M_LRS] = fmax(v[M_LRS], x);
+    beyond[M_LRS] |= b;
+  }
+  v[M_LA] = area;
+  beyond[M_LA] = 0;
+}
+
+/* Weighted quantile from the range histogram, linear within a bin, at most the max range. */
+static double hist_quantile(const double *h, double q, double rmax) {
+  double tot = 0;
+  for (int b = 0; b < HIST_N; b++)
+    tot += h[b];
+  if (!(tot > 0))
+    return 0.0;
+  const double target = q * tot;
+  double cum = 0;
+  for (int b = 0; b < HIST_N; b++) {
+    if (h[b] > 0 && cum + h[b] >= target) {
+      const double f = (target - cum) / h[b];
+      const double x = hist_edge(b) + f * (hist_edge(b + 1) - hist_edge(b));
+      return fmin(x, rmax);
+    }
+    cum += h[b];
+  }
+  return rmax;
+}
+
+static fz_metric metric(double value, double se, int beyond) {
+  fz_metric m = {value, se, beyond};
+  return m;
+}
+
+fz_status fz_zone_finish(fz_zone *z, fz_zone_output *out, fz_error *err) {
+  (void)err;
+  const fz_zone_opts *o = &z->o;
+  const int nr = z->nr, nphi = z->nphi, G = z->G;
+  const size_t nc = (size_t)z->nx * z->ny, np = (size_t)nr * nphi;
+  const double scale = (double)G / (G - 1.0);
+  memset(out, 0, sizeof *out);
+
+  /* Cartesian */
+  const double ca = o->cell * o->cell;
+  for (size_t i = 0; i < nc; i++) {
+    z->d_all[i] = z->c_w[i] / ca;
+    z->d_haz[i] = z->c_wh[i] / ca;
+    z->d_all_se[i] = sqrt(z->c_w2[i]) / ca;
+    z->d_haz_se[i] = sqrt(z->c_wh2[i]) / ca;
+    z->ke_mean[i] = z->c_w[i] > 0 ? z->c_we[i] / z->c_w[i] : 0.0;
+  }
+  /* polar cells */
+  const double dphi = 2.0 * M_PI / nphi;
+  for (int j = 0; j < nr; j++) {
+    const double cell =
+        0.5 * dphi * (z->r_edges[j + 1] * z->r_edges[j + 1] - z->r_edges[j] * z->r_edges[j]);
+    const double tcell = z->rc[j] * dphi * o->h_target;
+    for (int k = 0; k < nphi; k++) {
+      const size_t i = (size_t)j * nphi + k;
+      z->pd_all[i] = z->p_w[i] / cell;
+      z->pd_haz[i] = z->p_wh[i] / cell;
+      z->pd_all_se[i] = sqrt(z->p_w2[i]) / cell;
+      z->pd_haz_se[i] = sqrt(z->p_wh2[i]) / cell;
+      z->q_all[i] = z->t_w[i] / tcell;
+      z->q_haz[i] = z->t_wh[i] / tcell;
+      z->p_hit[i] = -expm1(-(z->q_haz[i] * o->a_target + z->pd_haz[i] * o->a_top));
+    }
+  }
+  /* ring profiles: totals, then jackknife over groups (replicate = scale (total - group)) */
+  double *th = z->theta; /* G values per profile quantity */
+  for (int j = 0; j < nr; j++) {
+    const double ring =
+        M_PI * (z->r_edges[j + 1] * z->r_edges[j + 1] - z->r_edges[j] * z->r_edges[j]);
+    const double tring = 2.0 * M_PI * z->rc[j] * o->h_target;
+    double s[4] = {0, 0, 0, 0}; /* ground all, ground hazard, target all, target hazard */
+    for (int k = 0; k < nphi; k++) {
+      const size_t i = (size_t)j * nphi + k;
+      s[0] += z->p_w[i];
+      s[1] += z->p_wh[i];
+      s[2] += z->t_w[i];
+      s[3] += z->t_wh[i];
+    }
+    const double norm[4] = {ring, ring, tring, tring};
+    for (int q = 0; q < 4; q++)
+      z->prof[2 * q][j] = s[q] / norm[q];
+    z->prof[8][j] = -expm1(-(z->prof[6][j] * o->a_target + z->prof[2][j] * o->a_top));
+    for (int g = 0; g < G; g++) {
+      double gs[4] = {z->g_pw[(size_t)g * nr + j], 0, z->g_tw[(size_t)g * nr + j], 0};
+      for (int k = 0; k < nphi; k++) {
+        gs[1] += z->g_pwh[(size_t)g * np + (size_t)j * nphi + k];
+        gs[3] += z->g_twh[(size_t)g * np + (size_t)j * nphi + k];
+      }
+      double rep[4];
+      for (int q = 0; q < 4; q++) {
+        rep[q] = scale * (s[q] - gs[q]) / norm[q];
+        th[(size_t)q * G + g] = rep[q];
+      }
+      th[(size_t)4 * G + g] = -expm1(-(rep[3] * o->a_target + rep[1] * o->a_top));
+    }
+    for (int q = 0; q < 5; q++)
+      z->prof[2 * q + 1][j] = fz_jackknife_se(th + (size_t)q * G, G);
+  }
+
+  /* metrics and their jackknife */
+  fz_zone_metrics *m = &out->metrics;
+  double v[M_N], rv[M_N];
+  int bey[M_N], rb[M_N];
+  polar_metrics(z, z->p_wh, z->t_wh, 1.0, v, bey);
+  const double q99 = hist_quantile(z->hist, 0.99, z->max_range);
+  const double q999 = hist_quantile(z->hist, 0.999, z->max_range);
+  double *tm = z->theta; /* reused: (M_N + 3) x G */
+  for (int g = 0; g < G; g++) {
+    const double *gp = z->g_pwh + (size_t)g * np, *gt = z->g_twh + (size_t)g * np;
+    for (size_t i = 0; i < np; i++) {
+      z->rep_pwh[i] = z->p_wh[i] - gp[i];
+      z->rep_twh[i] = z->t_wh[i] - gt[i];
+    }
+    polar_metrics(z, z->rep_pwh, z->rep_twh, scale, rv, rb);
+    for (int q = 0; q < M_N; q++)
+      tm[(size_t)q * G + g] = rv[q];
+    const double *gh = z->g_hist + (size_t)g * HIST_N;
+    for (int b = 0; b < HIST_N; b++)
+      z->rep_hist[b] = z->hist[b] - gh[b];
+    tm[(size_t)M_N * G + g] = hist_quantile(z->rep_hist, 0.99, z->max_range);
+    tm[(size_t)(M_N + 1) * G + g] = hist_quantile(z->rep_hist, 0.999, z->max_range);
+    tm[(size_t)(M_N + 2) * G + g] = scale * (z->weight - z->g_weight[g]);
+  }
+  double se[M_N + 3];
+  for (int q = 0; q < M_N + 3; q++)
+    se[q] = fz_jackknife_se(tm + (size_t)q * G, G);
+  m->hfd_ground_m = metric(v[M_HFD_G], se[M_HFD_G], bey[M_HFD_G]);
+  m->hfd_ground_sector_m = metric(v[M_HFD_GS], se[M_HFD_GS], bey[M_HFD_GS]);
+  m->hfd_target_m = metric(v[M_HFD_T], se[M_HFD_T], bey[M_HFD_T]);
+  m->hfd_target_sector_m = metric(v[M_HFD_TS], se[M_HFD_TS], bey[M_HFD_TS]);
+  m->lethal_radius_m = metric(v[M_LR], se[M_LR], bey[M_LR]);
+  m->lethal_radius_sector_m = metric(v[M_LRS], se[M_LRS], bey[M_LRS]);
+  m->lethal_area_m2 = metric(v[M_LA], se[M_LA], 0);
+  /* an extreme value has no jackknife error (not smooth in the data); see range_q999_m */
+  m->max_range_m = metric(z->max_range, NAN, z->max_range >= hist_edge(HIST_N - 1));
+  m->range_q99_m = metric(q99, se[M_N], 0);
+  m->range_q999_m = metric(q999, se[M_N + 1], 0);
+  m->fragments_real = metric(z->weight, se[M_N + 2], 0);
+  m->flights = z->flights;
+  m->flights_landed = z->landed;
+  m->flights_tmax = z->tmax;
+  m->flights_failed = z->failed;
+  m->weight_tmax = z->weight_tmax;
+  m->weight_failed = z->weight_failed;
+
+  out->nx = z->nx;
+  out->ny = z->ny;
+  out->x_edges = z->x_edges;
+  out->y_edges = z->y_edges;
+  out->density_all = z->d_all;
+  out->density_hazard = z->d_haz;
+  out->density_all_se = z->d_all_se;
+  out->density_hazard_se = z->d_haz_se;
+  out->ke_mean = z->ke_mean;
+  out->ke_max = z->c_emax;
+  out->samples = z->c_n;
+  out->n_r = nr;
+  out->n_phi = nphi;
+  out->r_edges = z->r_edges;
+  out->phi_edges = z->phi_edges;
+  out->r = z->rc;
+  out->polar_density_all = z->pd_all;
+  out->polar_density_hazard = z->pd_haz;
+  out->polar_density_all_se = z->pd_all_se;
+  out->polar_density_hazard_se = z->pd_haz_se;
+  out->flux_target_all = z->q_all;
+  out->flux_target_hazard = z->q_haz;
+  out->p_hit = z->p_hit;
+  out->prof_density_all = z->prof[0];
+  out->prof_density_all_se = z->prof[1];
+  out->prof_density_hazard = z->prof[2];
+  out->prof_density_hazard_se = z->prof[3];
+  out->prof_flux_all = z->prof[4];
+  out->prof_flux_all_se = z->prof[5];
+  out->prof_flux_hazard = z->prof[6];
+  out->prof_flux_hazard_se = z->prof[7];
+  out->prof_p_hit = z->prof[8];
+  out->prof_p_hit_se = z->prof[9];
+  return FZ_OK;
+}

@@ -1,0 +1,441 @@
+/* The danger-zone accumulator: grids, target flux, HFD, lethal radius and area, range
+ * quantiles and their jackknife errors (MODEL.md sec. 8). Synthetic records whose density is
+ * known analytically stand in for flights. */
+#include <criterion/criterion.h>
+#include <math.h>
+#include <stdint.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "fz_hazard.h"
+
+static uint64_t rng = 88172645463325252ull;
+static double urand(void) { /* xorshift64: test data only */
+  rng ^= rng << 13;
+  rng ^= rng >> 7;
+  rng ^= rng << 17;
+  return ((double)(rng >> 11) + 0.5) / 9007199254740992.0;
+}
+
+static fz_zone_record landed(long index, double w, double x, double y, double e) {
+  fz_zone_record r;
+  memset(&r, 0, sizeof r);
+  r.index = index;
+  r.weight = w;
+  r.end = FZ_END_GROUND;
+  r.x = x;
+  r.y = y;
+  r.energy = e;
+  return r;
+}
+
+static fz_zone *zone(const fz_zone_opts *o) {
+  fz_error err = {{0}};
+  fz_zone *z = fz_zone_create(o, &err);
+  cr_assert(z, "%s", err.msg);
+  return z;
+}
+
+/* Sum over cells of density x cell area = the weight that landed inside the grid; records
+ * outside (beyond the extent or the last ring) are not counted. Rounding of 5000 additions. */
+Test(zone, cartesian_grid_integrates_to_weight_landed_inside) {
+  fz_zone_opts o;
+  fz_zone_opts_default(&o);
+  o.half_extent = 100;
+  o.cell = 7; /* 29 cells: the grid is 203 m wide, centred */
+  o.centre[0] = 20;
+  fz_zone *z = zone(&o);
+  double inside = 0, inside_h = 0;
+  for (long i = 0; i < 5000; i++) {
+    const double x = 20 + 300 * (urand() - 0.5), y = 300 * (urand() - 0.5);
+    const double w = urand(), e = 200 * urand();
+    fz_zone_record r = landed(i, w, x, y, e);
+    cr_assert_eq(fz_zone_add(z, &r, NULL), FZ_OK);
+    if (fabs(x - 20) < 101.5 && fabs(y) < 101.5) {
+      inside += w;
+      inside_h += e >= 79 ? w : 0;
+    }
+  }
+  fz_zone_output out;
+  cr_assert_eq(fz_zone_finish(z, &out, NULL), FZ_OK);
+  cr_assert_eq(out.nx, 29);
+  double s = 0, sh = 0;
+  for (int i = 0; i < out.nx * out.ny; i++) {
+    s += out.density_all[i] * 49;
+    sh += out.density_hazard[i] * 49;
+  }
+  cr_expect(fabs(s / inside - 1) < 1e-12, "%g vs %g", s, inside);
+  cr_expect(fabs(sh / inside_h - 1) < 1e-12, "%g vs %g", sh, inside_h);
+  cr_expect(fabs(out.x_edges[0] - (20 - 101.5)) < 1e-12);
+  fz_zone_free(z);
+}
+
+Test(zone, polar_grid_integrates_to_weight_landed_inside) {
+  fz_zone_opts o;
+  fz_zone_opts_default(&o);
+  o.dr = 5;
+  o.n_r = 20; /* 100 m */
+  o.n_phi = 12;
+  fz_zone *z = zone(&o);
+  double inside = 0;
+  for (long i = 0; i < 5000; i++) {
+    const double r = 150 * urand(), p = 2 * M_PI * urand(), w = urand();
+    fz_zone_record rec = landed(i, w, r * cos(p), r * sin(p), 100);
+    cr_assert_eq(fz_zone_add(z, &rec, NULL), FZ_OK);
+    inside += r < 100 ? w : 0;
+  }
+  fz_zone_output out;
+  cr_assert_eq(fz_zone_finish(z, &out, NULL), FZ_OK);
+  double s = 0, sp = 0;
+  for (int j = 0; j < out.n_r; j++) {
+    const double ring =
+        M_PI * (out.r_edges[j + 1] * out.r_edges[j + 1] - out.r_edges[j] * out.r_edges[j]);
+    sp += out.prof_density_all[j] * ring;
+    for (int k = 0; k < out.n_phi; k++)
+      s += out.polar_density_all[j * out.n_phi + k] * ring / out.n_phi;
+  }
+  cr_expect(fabs(s / inside - 1) < 1e-12, "%g vs %g", s, inside);
+  cr_expect(fabs(sp / inside - 1) < 1e-12);
+  fz_zone_free(z);
+}
+
+Test(zone, hazard_counts_energy_at_or_above_e_crit_only) {
+  fz_zone_opts o;
+  fz_zone_opts_default(&o);
+  fz_zone *z = zone(&o);
+  fz_zone_record a = landed(0, 1, 12, 0, 79.0), b = landed(1, 1, 12, 0, 78.999);
+  fz_zone_add(z, &a, NULL);
+  fz_zone_add(z, &b, NULL);
+  fz_zone_output out;
+  fz_zone_finish(z, &out, NULL);
+  const int i = 1 * out.n_phi + 0; /* ring 1 (10 to 20 m), sector 0 */
+  cr_expect(fabs(out.polar_density_hazard[i] / out.polar_density_all[i] - 0.5) < 1e-15);
+  fz_zone_free(z);
+}
+
+/* Ground density n(r) = n0 exp(-r/L) at the ring centres: log-linear interpolation between
+ * ring centres is exact for it, so the HFD is r* = L ln(n0 55.7) to rounding (1e-9 m). */
+Test(zone, hfd_of_exponential_ground_density_is_L_ln_n0_times_55_7) {
+  fz_zone_opts o;
+  fz_zone_opts_default(&o);
+  o.dr = 5;
+  o.n_r = 64;
+  o.n_phi = 8;
+  fz_zone *z = zone(&o);
+  const double n0 = 50.0, L = 30.0; /* HFD 238 m, inside the 320 m grid */
+  long idx = 0;
+  for (int j = 0; j < o.n_r; j++) {
+    const double rc = (j + 0.5) * o.dr, ring = M_PI * o.dr * o.dr * (2 * j + 1);
+    for (int k = 0; k < o.n_phi; k++) { /* equal share per sector: sectors equal the ring */
+      const double p = (k + 0.5) * 2 * M_PI / o.n_phi;
+      fz_zone_record r =
+          landed(idx++, n0 * exp(-rc / L) * ring / o.n_phi, rc * cos(p), rc * sin(p), 1000);
+      cr_assert_eq(fz_zone_add(z, &r, NULL), FZ_OK);
+    }
+  }
+  fz_zone_output out;
+  cr_assert_eq(fz_zone_finish(z, &out, NULL), FZ_OK);
+  const double hfd = L * log(n0 * 55.7);
+  cr_expect(fabs(out.metrics.hfd_ground_m.value - hfd) < 1e-9, "%.12g vs %.12g",
+            out.metrics.hfd_ground_m.value, hfd);
+  cr_expect(fabs(out.metrics.hfd_ground_sector_m.value - hfd) < 1e-9);
+  cr_expect(!out.metrics.hfd_ground_m.beyond_grid);
+  /* lethal radius from the ground term alone: A_top n(r) = ln 2 at r = L ln(n0 A_top / ln 2),
+   * since the target flux is zero here */
+  cr_expect(fabs(out.metrics.lethal_radius_m.value - L * log(n0 * 0.1 / log(2.0))) < 1e-9);
+  fz_zone_free(z);
+}
+
+/* All the hazard in one sector: that sector's density is n_phi times the ring average, so the
+ * worst-sector HFD is L ln(n0 n_phi 55.7) while the ring-averaged one stays L ln(n0 55.7). */
+Test(zone, worst_sector_hfd_sees_a_concentrated_sector) {
+  fz_zone_opts o;
+  fz_zone_opts_default(&o);
+  o.dr = 5;
+  o.n_phi = 10;
+  fz_zone *z = zone(&o);
+  const double n0 = 2.0, L = 25.0;
+  for (int j = 0; j < o.n_r; j++) {
+    const double rc = (j + 0.5) * o.dr, ring = M_PI * o.dr * o.dr * (2 * j + 1);
+    fz_zone_record r = landed(j, n0 * exp(-rc / L) * ring, rc * cos(0.3), rc * sin(0.3), 500);
+    fz_zone_add(z, &r, NULL);
+  }
+  fz_zone_output out;
+  fz_zone_finish(z, &out, NULL);
+  cr_expect(fabs(out.metrics.hfd_ground_m.value - L * log(n0 * 55.7)) < 1e-9);
+  cr_expect(fabs(out.metrics.hfd_ground_sector_m.value - L * log(n0 * 10 * 55.7)) < 1e-9);
+  fz_zone_free(z);
+}
+
+/* Target flux q(r) = q0 exp(-r/L) through the cylinder 2 pi r h_t: each record crosses one
+ * ring, low enough, with weight q(r_j) 2 pi r_j h_t. Then hfd_target = L ln(q0 55.7), and with
+ * ground density n0 exp(-r/L) too the lethal radius solves
+ * (A_T q0 + A_top n0) exp(-r/L) = ln 2 (both exact under log-linear interpolation). */
+Test(zone, target_flux_hfd_and_lethal_radius_on_synthetic_profiles) {
+  fz_zone_opts o;
+  fz_zone_opts_default(&o);
+  o.dr = 4;
+  o.n_phi = 6;
+  fz_zone *z = zone(&o);
+  const double q0 = 3.0, n0 = 1.5, L = 20.0;
+  long idx = 0;
+  for (int j = 0; j < o.n_r; j++) {
+    const double rc = (j + 0.5) * o.dr, ring = M_PI * o.dr * o.dr * (2 * j + 1);
+    for (int k = 0; k < o.n_phi; k++) {
+      const double p = (k + 0.5) * 2 * M_PI / o.n_phi;
+      fz_zone_record r = landed(idx++, 0, 1e6, 0, 0); /* lands off the grids */
+      r.n_rings = o.n_r;
+      r.weight = q0 * exp(-rc / L) * 2 * M_PI * rc * o.h_target / o.n_phi;
+      r.ring[j].crossed = 1;
+      r.ring[j].h = 1.0;
+      r.ring[j].ke = 200;
+      r.ring[j].phi = p;
+      cr_assert_eq(fz_zone_add(z, &r, NULL), FZ_OK);
+      fz_zone_record g =
+          landed(idx++, n0 * exp(-rc / L) * ring / o.n_phi, rc * cos(p), rc * sin(p), 200);
+      cr_assert_eq(fz_zone_add(z, &g, NULL), FZ_OK);
+    }
+  }
+  /* a crossing above the target height does not count */
+  fz_zone_record hi = landed(idx++, 1e6, 1e6, 0, 0);
+  hi.n_rings = o.n_r;
+  hi.ring[3] = (fz_zone_crossing){1, 1.81, 1e4, 0};
+  fz_zone_add(z, &hi, NULL);
+  fz_zone_output out;
+  cr_assert_eq(fz_zone_finish(z, &out, NULL), FZ_OK);
+  cr_expect(fabs(out.metrics.hfd_target_m.value - L * log(q0 * 55.7)) < 1e-9, "%.12g",
+            out.metrics.hfd_target_m.value);
+  cr_expect(fabs(out.metrics.hfd_target_sector_m.value - L * log(q0 * 55.7)) < 1e-9);
+  const double lam0 = 0.58 * q0 + 0.1 * n0;
+  cr_expect(fabs(out.metrics.lethal_radius_m.value - L * log(lam0 / log(2.0))) < 1e-9, "%.12g",
+            out.metrics.lethal_radius_m.value);
+  cr_expect(fabs(out.prof_flux_hazard[3] - q0 * exp(-14.0 / L)) < 1e-12);
+  fz_zone_free(z);
+}
+
+/* Lethal area = sum over polar cells of P(cell) x cell area; one loaded cell with ground
+ * density D gives P = 1 - exp(-A_top D) (no target flux) on its area (rounding only). */
+Test(zone, lethal_area_is_the_integral_of_p_over_the_ground) {
+  fz_zone_opts o;
+  fz_zone_opts_default(&o);
+  o.dr = 10;
+  o.n_phi = 4;
+  fz_zone *z = zone(&o);
+  fz_zone_record r = landed(0, 2000, 25 * cos(0.2), 25 * sin(0.2), 300); /* ring 2, sector 0 */
+  fz_zone_add(z, &r, NULL);
+  fz_zone_output out;
+  fz_zone_finish(z, &out, NULL);
+  const double cell = M_PI * (900 - 400) / 4, P = -expm1(-0.1 * 2000 / cell);
+  cr_expect(fabs(out.metrics.lethal_area_m2.value / (P * cell) - 1) < 1e-12);
+  cr_expect(fabs(out.p_hit[2 * 4 + 0] - P) < 1e-15);
+  fz_zone_free(z);
+}
+
+/* The crossing rule's edge cases: never reached -> 0; still above at the last ring -> the
+ * outer edge, flagged; an empty ring after the last one above -> that ring's outer edge. */
+Test(zone, profile_crossing_edge_cases) {
+  const double r[4] = {5, 15, 25, 35}, e[5] = {0, 10, 20, 30, 40};
+  const double none[4] = {0.001, 0.001, 0, 0}, all[4] = {1, 1, 1, 1}, gap[4] = {1, 1, 0, 0.001};
+  int b;
+  cr_expect_eq(fz_profile_crossing(r, e, none, 4, 0.01, &b), 0.0);
+  cr_expect(!b);
+  cr_expect_eq(fz_profile_crossing(r, e, all, 4, 0.01, &b), 40.0);
+  cr_expect(b);
+  cr_expect_eq(fz_profile_crossing(r, e, gap, 4, 0.01, &b), 20.0);
+  cr_expect(!b);
+}
+
+/* Leave-one-out (G = n) jackknife of a sample mean reproduces the textbook s / sqrt(n)
+ * exactly (algebraic identity; rounding 1e-12). */
+Test(zone, jackknife_of_a_mean_equals_textbook_standard_error) {
+  const int n = 50;
+  double x[50], rep[50], s = 0, ss = 0;
+  for (int i = 0; i < n; i++) {
+    x[i] = urand() * urand();
+    s += x[i];
+  }
+  for (int i = 0; i < n; i++) {
+    rep[i] = (s - x[i]) / (n - 1);
+    ss += (x[i] - s / n) * (x[i] - s / n);
+  }
+  const double textbook = sqrt(ss / (n - 1)) / sqrt((double)n);
+  cr_expect(fabs(fz_jackknife_se(rep, n) / textbook - 1) < 1e-12);
+}
+
+/* The zone's own jackknife: with one record per group the error of fragments_real (a sum of n
+ * iid weights) is the textbook sqrt(n) s (rounding 1e-12). */
+Test(zone, zone_jackknife_of_total_weight_equals_textbook) {
+  const int n = 40;
+  fz_zone_opts o;
+  fz_zone_opts_default(&o);
+  o.groups = n;
+  fz_zone *z = zone(&o);
+  double w[40], s = 0, ss = 0;
+  for (int i = 0; i < n; i++) {
+    w[i] = urand();
+    s += w[i];
+    fz_zone_record r = landed(i, w[i], 30, 40, 100);
+    fz_zone_add(z, &r, NULL);
+  }
+  for (int i = 0; i < n; i++)
+    ss += (w[i] - s / n) * (w[i] - s / n);
+  fz_zone_output out;
+  fz_zone_finish(z, &out, NULL);
+  cr_expect(fabs(out.metrics.fragments_real.value / s - 1) < 1e-14);
+  cr_expect(fabs(out.metrics.fragments_real.se / (sqrt((double)n) * sqrt(ss / (n - 1))) - 1) <
+            1e-12);
+  fz_zone_free(z);
+}
+
+/* Weighted range quantile: ranges uniform on (0, 100 m), weight 2 below 50 m and 1 above:
+ * F(r) = 2/3 + (r - 50)/150 beyond 50 m, so q99 = 50 + 0.99-2/3 of 150 = 98.5 m. Tolerance:
+ * 10000 evenly spaced ranges (0.01 m apart) and the histogram's 0.23 % bins (0.23 m). */
+Test(zone, weighted_range_quantiles_follow_the_weights) {
+  fz_zone_opts o;
+  fz_zone_opts_default(&o);
+  fz_zone *z = zone(&o);
+  const int n = 10000;
+  for (int i = 0; i < n; i++) {
+    const double r = (i + 0.5) * 100.0 / n;
+    fz_zone_record rec = landed(i, r < 50 ? 2 : 1, r * cos(i), r * sin(i), 10);
+    fz_zone_add(z, &rec, NULL);
+  }
+  fz_zone_output out;
+  fz_zone_finish(z, &out, NULL);
+  cr_expect(fabs(out.metrics.range_q99_m.value - 98.5) < 0.25, "%g", out.metrics.range_q99_m.value);
+  cr_expect(fabs(out.metrics.range_q999_m.value - 99.85) < 0.25);
+  cr_expect(fabs(out.metrics.max_range_m.value - 99.995) < 1e-9);
+  cr_expect(isnan(out.metrics.max_range_m.se));
+  fz_zone_free(z);
+}
+
+/* Failed and t_max flights are counted (with their weight) but never binned. */
+Test(zone, failed_and_tmax_flights_are_counted_not_binned) {
+  fz_zone_opts o;
+  fz_zone_opts_default(&o);
+  fz_zone *z = zone(&o);
+  fz_zone_record a = landed(0, 1, 10, 10, 100), b = landed(1, 2, 10, 10, 100),
+                 c = landed(2, 4, 10, 10, 100);
+  b.end = FZ_END_FAILED;
+  c.end = FZ_END_TMAX;
+  fz_zone_add(z, &a, NULL);
+  fz_zone_add(z, &b, NULL);
+  fz_zone_add(z, &c, NULL);
+  fz_zone_output out;
+  fz_zone_finish(z, &out, NULL);
+  cr_expect_eq(out.metrics.flights, 3);
+  cr_expect_eq(out.metrics.flights_failed, 1);
+  cr_expect_eq(out.metrics.flights_tmax, 1);
+  cr_expect_eq(out.metrics.weight_failed, 2.0);
+  cr_expect_eq(out.metrics.fragments_real.value, 7.0);
+  double s = 0;
+  for (int i = 0; i < out.nx * out.ny; i++)
+    s += out.density_all[i] * 25;
+  cr_expect(fabs(s - 1) < 1e-12);
+  fz_zone_free(z);
+}
+
+/* A record built from a flight: impact, energy, and ring crossings with their height above
+ * ground and the azimuth along the launch-to-impact line. */
+Test(zone, record_from_flight_takes_impact_and_ring_crossings) {
+  fz_zone_opts o;
+  fz_zone_opts_default(&o);
+  o.n_r = 4;
+  fz_flight_opts fo;
+  memset(&fo, 0, sizeof fo);
+  fo.z_ground = 0.5;
+  fz_zone_flight_rings(&o, &fo);
+  cr_assert_eq(fo.n_rings, 4);
+  cr_expect_eq(fo.rings[2], 25.0);
+  fz_fragment f;
+  memset(&f, 0, sizeof f);
+  f.weight = 3;
+  f.index = 7;
+  fz_flight_result res;
+  memset(&res, 0, sizeof res);
+  res.end = FZ_END_GROUND;
+  res.final.r[0] = 0;
+  res.final.r[1] = 30; /* straight along +y */
+  res.ke_trans = 500;
+  res.n_rings = 4;
+  for (int j = 0; j < 3; j++)
+    res.rings[j] = (fz_ring){.radius = fo.rings[j], .crossed = 1, .t = 0.1, .z = 1.7, .ke = 450};
+  fz_zone_record r;
+  cr_assert_eq(fz_zone_record_from_flight(&o, &f, &res, &fo, &r, NULL), FZ_OK);
+  cr_expect_eq(r.weight, 3);
+  cr_expect_eq(r.y, 30);
+  cr_expect_eq(r.energy, 500);
+  cr_expect(r.ring[2].crossed && !r.ring[3].crossed);
+  cr_expect(fabs(r.ring[2].h - 1.2) < 1e-15);
+  cr_expect(fabs(r.ring[2].phi - M_PI / 2) < 1e-15);
+  fo.rings[1] = 14; /* not the zone's ring centre */
+  fz_error err = {{0}};
+  cr_expect_eq(fz_zone_record_from_flight(&o, &f, &res, &fo, &r, &err), FZ_EINPUT);
+}
+
+Test(zone, bad_zone_settings_are_einput_naming_them) {
+  fz_zone_opts o;
+  fz_error err = {{0}};
+  fz_zone_opts_default(&o);
+  o.n_r = FZ_MAX_RINGS + 1;
+  cr_expect_eq(fz_zone_opts_check(&o, &err), FZ_EINPUT);
+  cr_expect(strstr(err.msg, "zone.n_r"), "%s", err.msg);
+  fz_zone_opts_default(&o);
+  o.p_lethal = 1.0;
+  cr_expect_eq(fz_zone_opts_check(&o, &err), FZ_EINPUT);
+  cr_expect(strstr(err.msg, "zone.p_lethal"), "%s", err.msg);
+  fz_zone_opts_default(&o);
+  o.cell = 0;
+  cr_expect(fz_zone_create(&o, &err) == NULL);
+  cr_expect(strstr(err.msg, "zone.cell"), "%s", err.msg);
+}
+
+Test(zone, malformed_record_is_einput) {
+  fz_zone_opts o;
+  fz_zone_opts_default(&o);
+  fz_zone *z = zone(&o);
+  fz_zone_record r = landed(0, -1, 0, 0, 0);
+  fz_error err = {{0}};
+  cr_expect_eq(fz_zone_add(z, &r, &err), FZ_EINPUT);
+  cr_expect(strstr(err.msg, "weight"), "%s", err.msg);
+  r = landed(0, 1, NAN, 0, 0);
+  cr_expect_eq(fz_zone_add(z, &r, &err), FZ_EINPUT);
+  fz_zone_free(z);
+}
+
+/* Log-stratified weights differ by stratum; with samples a multiple of strata x groups
+ * (400 = 20 x 20) each jackknife group (index mod 20) holds one sample of every stratum, so
+ * the group totals are equal and the error of the (exact) real count is 0 up to rounding. */
+Test(zone, stratified_samples_balance_across_jackknife_groups) {
+  fz_segment g;
+  fz_segment_default(&g);
+  g.x0 = 0;
+  g.x1 = 0.3;
+  g.d_out0 = g.d_out1 = 0.155;
+  g.t_wall = 0.02;
+  fz_munition m;
+  fz_munition_default(&m);
+  m.segments = &g;
+  m.n_segments = 1;
+  fz_frag_opts fo;
+  fz_frag_opts_default(&fo);
+  fo.samples = 400;
+  fz_sampler *s = fz_sampler_create(&m, &fo, 1, NULL);
+  cr_assert(s);
+  fz_zone_opts o;
+  fz_zone_opts_default(&o);
+  fz_zone *z = zone(&o);
+  for (long i = 0; i < fo.samples; i++) {
+    fz_fragment f;
+    cr_assert_eq(fz_sampler_draw(s, 0, i, &f, NULL), FZ_OK);
+    fz_zone_record r = landed(i, f.weight, 20, 0, 100);
+    fz_zone_add(z, &r, NULL);
+  }
+  fz_zone_output out;
+  fz_zone_finish(z, &out, NULL);
+  const double n = fz_sampler_segment_info(s, 0)->count;
+  cr_expect(fabs(out.metrics.fragments_real.value / n - 1) < 1e-12);
+  cr_expect(out.metrics.fragments_real.se < 1e-10 * n, "se %g", out.metrics.fragments_real.se);
+  fz_zone_free(z);
+  fz_sampler_free(s);
+}
