@@ -258,9 +258,13 @@ typedef struct {
   double w[3]; /**< body angular velocity [rad/s] */
 } fz_state;
 
-#define FZ_MAX_RINGS 64
+#define FZ_MAX_RINGS 256
 
-/** Solver and event settings. */
+/** Solver and event settings.
+ *  Air and wind are taken at the height above the ground plane, z - z_ground (the
+ *  atmosphere's site altitude is the altitude of that plane). The quaternion is
+ *  controlled by atol_q alone, without rtol (its components are bounded by 1):
+ *  max ||q| - 1| over a flight is 15 to 35 atol_q; MODEL.md sec. 1 asks 1e-9. */
 typedef struct {
   double g0;                  /**< gravity [m/s^2]. Default 9.80665. */
   double z_ground;            /**< ground plane height [m]. Default 0. */
@@ -268,13 +272,17 @@ typedef struct {
   double rtol;                /**< CVODE relative tolerance. Default 1e-6. */
   double atol_r;              /**< absolute tolerance on position [m]. Default 1e-4. */
   double atol_v;              /**< on velocity [m/s]. Default 1e-4. */
-  double atol_q;              /**< on quaternion components. Default 1e-7. */
+  double atol_q;              /**< on quaternion components (alone). Default 1e-11. */
   double atol_w;              /**< on angular velocity [rad/s]. Default 1e-4. */
   long max_steps;             /**< maximum internal steps over the flight. Default 1000000. */
   int max_order;              /**< Adams order limit (1 to 12). Default 12. */
   double dt_out;              /**< interval of dense output samples [s]; 0 = none. Default 0. */
   int n_rings;                /**< number of ring radii (horizontal distance from the start) */
   double rings[FZ_MAX_RINGS]; /**< ring radii [m], each > 0 */
+  /** Centre of the rings: 0 (default) = the start point; 1 = ring_origin (e.g. the ground
+   *  point below the burst, so that rings are the danger zone's cylinders). */
+  int ring_origin_set;
+  double ring_origin[2]; /**< x, y of the ring centre when ring_origin_set [m] */
 } fz_flight_opts;
 
 void fz_flight_opts_default(fz_flight_opts *o);
@@ -288,7 +296,7 @@ typedef struct {
   double mach;               /**< |v_rel| / a */
   double psi, theta, phi;    /**< paper Euler angles Z-X-Z [rad] */
   double alpha, beta, gamma; /**< paper absolute angles [rad]; beta unwrapped (continuous) */
-  double q[4];               /**< attitude quaternion */
+  double q[4];               /**< attitude quaternion as integrated (not normalised) */
   double w[3];               /**< body angular velocity [rad/s] */
   double omega;              /**< |w| [rad/s] */
   double ke_trans, ke_rot;   /**< kinetic energies [J] */
@@ -305,7 +313,8 @@ typedef struct {
   double radius; /**< [m] */
   int crossed;   /**< 0 if never reached */
   double t;      /**< [s] */
-  double z;      /**< height at the crossing [m] */
+  double x, y;   /**< horizontal position of the crossing [m] */
+  double z;      /**< height at the crossing, Earth-frame z [m] */
   double v[3];   /**< velocity [m/s] */
   double speed;  /**< [m/s] */
   double ke;     /**< translational kinetic energy [J] */
@@ -359,7 +368,12 @@ void fz_solver_free(fz_solver *s);
  * seconds, starting at t = 0 and including the end point.
  * Returns FZ_OK when the flight ended (ground or t_max) and FZ_ESOLVER when
  * the integration failed (res->end == FZ_END_FAILED, res->reason says why);
- * FZ_EINPUT for bad options or state.
+ * FZ_EINPUT for bad options or state (a start below the ground plane is bad
+ * input; a start on it that is not moving up is an impact at t = 0).
+ * If sample returns non-zero the flight stops there: res->end = FZ_END_FAILED,
+ * cvode_flag = 0, reason says so, and the return is FZ_ESOLVER.
+ * res->steps and res->rhs_evals are CVODE's counts; the aerodynamic evaluations
+ * made for output samples are not included.
  */
 fz_status fz_fly(fz_solver *s, const fz_flight_problem *p, const fz_state *s0,
                  const fz_flight_opts *o, fz_sample_fn sample, void *user, fz_flight_result *res,

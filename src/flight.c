@@ -1,0 +1,821 @@
+/*
+ * flight.c -- six-degree-of-freedom flight of one fragment (MODEL.md sec. 5 and 6).
+ *
+ * Problem. State y = (r, v, q, omega, theta_rot), 14 components:
+ *   r' = v
+ *   v' = R(q) F_B / m + (0, 0, -g0)
+ *   q' = (1/2) q (x) (0, omega) + k (1 - |q|^2) q          (kinematics + norm stabiliser)
+ *   omega' = I^-1 (M_B - omega x I omega)                    (Euler's equations, paper eq. 26)
+ *   theta_rot' = |omega|                                     (accumulated rotation angle)
+ * with (F_B, M_B) from the surface integral of MODEL.md sec. 4 (fz_aero_eval) at the body-frame
+ * air-relative velocity V_B = R^T (v - wind(h)), h = z - z_ground the height above the ground.
+ * The atmosphere and the wind take h: site_altitude is the altitude of the ground plane.
+ *
+ * Integration. CVODE Adams-Moulton with fixed-point iteration (the problem is not stiff,
+ * MODEL.md sec. 6), per-component tolerances (an error-weight function: rtol and atol_r, atol_v,
+ * atol_w as usual, the quaternion by atol_q alone, see cv_ewt), driven in CV_ONE_STEP mode so that
+ * every internal step can be inspected through CVODE's dense output (CVodeGetDky):
+ *   - ground impact and ring crossings are CVODE root functions (located on the interpolant);
+ *   - the apex (v_z = 0) and the minimum speed (v . dv/dt = 0) are bracketed between the ends of
+ *     a step and refined by bisection on the same step's interpolating polynomial;
+ *   - output samples at multiples of dt_out are interpolated inside the step that contains them.
+ * One SUNContext and one CVODE memory live in an fz_solver and are reused across flights with
+ * CVodeReInit (MODEL.md sec. 6: one per thread).
+ */
+#include "fragzone.h"
+#include "vec.h"
+
+#include <cvode/cvode.h>
+#include <nvector/nvector_serial.h>
+#include <sunnonlinsol/sunnonlinsol_fixedpoint.h>
+
+#include <math.h>
+#include <stdio.h> /* snprintf only: no I/O */
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+#define NEQ 14
+#define IR 0  /* position */
+#define IV 3  /* velocity */
+#define IQ 6  /* quaternion */
+#define IW 10 /* body angular velocity */
+#define IA 13 /* accumulated rotation angle */
+
+static const double two_pi = 6.283185307179586476925287;
+static const double pi = 3.141592653589793238462643;
+
+/*
+ * Quaternion norm stabiliser q' += k (1 - |q|^2) q with k = FZ_QSTAB |omega|.
+ * The kinematic term conserves |q| exactly, so only the integrator's truncation error moves it;
+ * with eps = |q|^2 - 1 the stabiliser gives eps' = -2 k eps, a relaxation at 2 * FZ_QSTAB per
+ * radian turned. Tying k to |omega| follows the source of the drift (error per radian of
+ * rotation: a fragment at rest does not drift and gets no correction) and keeps the stabiliser
+ * slower than the step rate: at the default tolerances a step turns the body by ~0.06 rad, so
+ * h * 2k ~ 0.04, inside the small real stability interval of the high-order Adams formulas and
+ * far below the fixed-point limit h * gamma * L < 1: the term adds no stiffness and does not
+ * limit the step. The drift is then held at an equilibrium instead of growing with the angle.
+ * Measured at atol_q = 1e-11 (max ||q| - 1|, steps): pure spin 314 rad/s for 10 s:
+ * FZ_QSTAB 0.1: 1.0e-9, 0.3: 3.4e-10, 0.5: 2.1e-10 at the same step count; paper 15 deg flight:
+ * 1.7e-10, 1.5e-10, 1.4e-10, and at FZ_QSTAB = 1 the steps grow by 1.7x, at 10 by 7x (the
+ * stiffness shows). Without the term (k = 0) the drift grows with the angle turned.
+ */
+#define FZ_QSTAB 0.3
+
+/* Absolute tolerance of the accumulated rotation angle [rad]: generous, the angle is a plain
+ * quadrature of |omega| (already controlled through atol_w) and is only reported. */
+#define FZ_ATOL_ROT 1e-3
+
+struct fz_solver {
+  SUNContext ctx;
+  void *cv;
+  N_Vector y;    /* state, also CVODE's output vector */
+  N_Vector atol; /* per-component absolute tolerances */
+  N_Vector dky;  /* scratch for CVodeGetDky */
+  N_Vector dky1; /* scratch for first derivatives */
+  SUNNonlinearSolver nls;
+  int initialised; /* CVodeInit done (later flights use CVodeReInit) */
+  /* The flight being flown (valid during fz_fly only). */
+  const fz_flight_problem *p;
+  const fz_flight_opts *o;
+  double x0, y0;                 /* centre of the rings (the start point unless ring_origin_set) */
+  double xs, ys;                 /* start point, for the range */
+  double ring2[FZ_MAX_RINGS];    /* squared ring radii */
+  int rootdir[FZ_MAX_RINGS + 1]; /* ground: -1, rings: +1 */
+  char cvmsg[320];               /* last CVODE error message (routed, never printed) */
+};
+
+/* ------------------------------------------------------------------ */
+/* Options                                                             */
+/* ------------------------------------------------------------------ */
+
+void fz_flight_opts_default(fz_flight_opts *o) {
+  memset(o, 0, sizeof *o);
+  o->g0 = 9.80665;
+  o->z_ground = 0.0;
+  o->t_max = 600.0;
+  o->rtol = 1e-6;
+  o->atol_r = 1e-4;
+  o->atol_v = 1e-4;
+  o->atol_q = 1e-11; /* ||q| - 1| <= 1e-9 (MODEL.md sec. 1): see cv_ewt */
+  o->atol_w = 1e-4;
+  o->max_steps = 1000000;
+  o->max_order = 12;
+  o->dt_out = 0.0;
+  o->n_rings = 0;
+}
+
+static fz_status check_positive(const char *name, double x, const char *unit, fz_error *err) {
+  if (!(isfinite(x) && x > 0.0))
+    return fz_error_set(err, FZ_EINPUT, "flight option %s = %g must be positive and finite%s", name,
+                        x, unit);
+  return FZ_OK;
+}
+
+fz_status fz_flight_opts_check(const fz_flight_opts *o, fz_error *err) {
+  fz_status st;
+  if (!o)
+    return fz_error_set(err, FZ_EINPUT, "flight options: NULL pointer");
+  if (!(isfinite(o->g0) && o->g0 >= 0.0))
+    return fz_error_set(err, FZ_EINPUT, "flight option g0 = %g must be >= 0 and finite [m/s^2]",
+                        o->g0);
+  if (!isfinite(o->z_ground))
+    return fz_error_set(err, FZ_EINPUT, "flight option z_ground = %g must be finite [m]",
+                        o->z_ground);
+  if ((st = check_positive("t_max", o->t_max, " [s]", err)) != FZ_OK)
+    return st;
+  if (!(isfinite(o->rtol) && o->rtol > 0.0 && o->rtol < 1.0))
+    return fz_error_set(err, FZ_EINPUT, "flight option rtol = %g must be in (0, 1)", o->rtol);
+  if ((st = check_positive("atol_r", o->atol_r, " [m]", err)) != FZ_OK ||
+      (st = check_positive("atol_v", o->atol_v, " [m/s]", err)) != FZ_OK ||
+      (st = check_positive("atol_q", o->atol_q, "", err)) != FZ_OK ||
+      (st = check_positive("atol_w", o->atol_w, " [rad/s]", err)) != FZ_OK)
+    return st;
+  if (o->max_steps <= 0)
+    return fz_error_set(err, FZ_EINPUT, "flight option max_steps = %ld must be positive",
+                        o->max_steps);
+  if (o->max_order < 1 || o->max_order > 12)
+    return fz_error_set(err, FZ_EINPUT,
+                        "flight option max_order = %d must be 1 to 12 (Adams-Moulton orders)",
+                        o->max_order);
+  if (!(isfinite(o->dt_out) && o->dt_out >= 0.0))
+    return fz_error_set(err, FZ_EINPUT, "flight option dt_out = %g must be >= 0 and finite [s]",
+                        o->dt_out);
+  if (o->n_rings < 0 || o->n_rings > FZ_MAX_RINGS)
+    return fz_error_set(err, FZ_EINPUT, "flight option n_rings = %d must be 0 to %d", o->n_rings,
+                        FZ_MAX_RINGS);
+  for (int k = 0; k < o->n_rings; k++)
+    if (!(isfinite(o->rings[k]) && o->rings[k] > 0.0))
+      return fz_error_set(err, FZ_EINPUT, "flight option rings[%d] = %g must be positive [m]", k,
+                          o->rings[k]);
+  return FZ_OK;
+}
+
+/* ------------------------------------------------------------------ */
+/* Right-hand side (MODEL.md sec. 5)                                   */
+/* ------------------------------------------------------------------ */
+
+/* Unit quaternion and rotation matrix of the (unnormalised) state quaternion: q is
+ * re-normalised wherever it is used (MODEL.md sec. 1). */
+static void attitude(const double *q, double qu[4], double R[9]) {
+  const double n = sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3]);
+  for (int i = 0; i < 4; i++)
+    qu[i] = q[i] / n;
+  fz_quat_to_matrix(qu, R);
+}
+
+/* Air-relative velocity in the body frame, V_B = R^T (v - wind(h)) (MODEL.md sec. 3). */
+static void relative_velocity(const fz_atmosphere *atm, double h, const double v[3],
+                              const double R[9], double vrel_e[3], double VB[3]) {
+  double wind[3];
+  fz_atmosphere_wind(atm, h, wind);
+  for (int i = 0; i < 3; i++)
+    vrel_e[i] = v[i] - wind[i];
+  fz_m3_tmul(R, vrel_e, VB);
+}
+
+void fz_flight_rhs(const fz_flight_problem *p, const fz_flight_opts *o, const double y[14],
+                   double dy[14]) {
+  const fz_body *b = p->body;
+  const double *v = y + IV, *q = y + IQ, *w = y + IW;
+  double qu[4], R[9];
+  attitude(q, qu, R);
+
+  const double h = y[IR + 2] - o->z_ground;
+  const fz_air air = fz_atmosphere_air(p->atm, h);
+  double F[3] = {0.0, 0.0, 0.0}, M[3] = {0.0, 0.0, 0.0};
+  /* In vacuum the force and moment vanish identically: skip the surface integral. */
+  if (air.rho > 0.0) {
+    double vrel[3], VB[3];
+    fz_aero_result ar;
+    relative_velocity(p->atm, h, v, R, vrel, VB);
+    fz_aero_eval(p->aero, VB, w, air.rho, air.a, &ar);
+    for (int i = 0; i < 3; i++) {
+      F[i] = ar.F[i];
+      M[i] = ar.M[i];
+    }
+  }
+
+  double FE[3];
+  fz_m3_mul(R, F, FE);
+  for (int i = 0; i < 3; i++) {
+    dy[IR + i] = v[i];
+    dy[IV + i] = FE[i] / b->mass;
+  }
+  dy[IV + 2] -= o->g0;
+
+  /* q' = (1/2) q (x) (0, omega) on the state q itself (not qu): the product then conserves |q|
+   * exactly and only the stabiliser (FZ_QSTAB above) acts on the norm. */
+  const double wq[4] = {0.0, w[0], w[1], w[2]};
+  double qd[4];
+  fz_q_mul(q, wq, qd);
+  const double om = fz_v3_norm(w);
+  const double q2 = q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3];
+  const double ks = FZ_QSTAB * om * (1.0 - q2);
+  for (int i = 0; i < 4; i++)
+    dy[IQ + i] = 0.5 * qd[i] + ks * q[i];
+
+  /* Euler's equations in principal axes (paper eq. 26). */
+  const double Iw[3] = {b->I[0] * w[0], b->I[1] * w[1], b->I[2] * w[2]};
+  double gyro[3];
+  fz_v3_cross(w, Iw, gyro);
+  for (int i = 0; i < 3; i++)
+    dy[IW + i] = (M[i] - gyro[i]) / b->I[i];
+
+  dy[IA] = om;
+}
+
+/* ------------------------------------------------------------------ */
+/* CVODE callbacks                                                     */
+/* ------------------------------------------------------------------ */
+
+static int cv_rhs(sunrealtype t, N_Vector y, N_Vector ydot, void *data) {
+  const fz_solver *s = data;
+  double *dy = NV_DATA_S(ydot);
+  (void)t;
+  fz_flight_rhs(s->p, s->o, NV_DATA_S(y), dy);
+  /* A non-finite derivative (e.g. an iterate far off the trajectory) is a recoverable failure:
+   * CVODE retries with a smaller step, and reports CV_REPTD_RHSFUNC_ERR if that never helps. */
+  for (int i = 0; i < NEQ; i++)
+    if (!isfinite(dy[i]))
+      return 1;
+  return 0;
+}
+
+/* g[0] = z - z_ground (ground impact, direction -1); g[k] = d^2 - R_k^2 (ring k, direction +1),
+ * with d the horizontal distance from the start. The squared form has the same sign as
+ * d - R_k and stays smooth at d = 0 (a vertical shot). */
+static int cv_roots(sunrealtype t, N_Vector yv, sunrealtype *g, void *data) {
+  const fz_solver *s = data;
+  const double *y = NV_DATA_S(yv);
+  (void)t;
+  g[0] = y[IR + 2] - s->o->z_ground;
+  const double dx = y[IR] - s->x0, dyy = y[IR + 1] - s->y0;
+  const double d2 = dx * dx + dyy * dyy;
+  for (int k = 0; k < s->o->n_rings; k++)
+    g[1 + k] = d2 - s->ring2[k];
+  return 0;
+}
+
+/* Error weights ewt_i = 1 / (rtol |y_i| + atol_i) (CVODE's per-component tolerances), except
+ * that the quaternion has the absolute tolerance atol_q alone: its components are bounded by 1
+ * and pass through 0, so a relative tolerance means nothing for them, and with rtol applied
+ * the norm error is ~3 rtol (3e-6 at rtol 1e-6 on the paper flight), far from the 1e-9 of
+ * MODEL.md sec. 1. With atol_q alone, max ||q| - 1| is 15 to 35 atol_q, and the attitude, which
+ * sets the step size of a tumbling fragment, is resolved independently of rtol. */
+static int cv_ewt(N_Vector yv, N_Vector ewtv, void *data) {
+  const fz_solver *s = data;
+  const double *y = NV_DATA_S(yv), *at = NV_DATA_S(s->atol);
+  double *ewt = NV_DATA_S(ewtv);
+  const double rtol = s->o->rtol;
+  for (int i = 0; i < NEQ; i++) {
+    const double rt = (i >= IQ && i < IQ + 4) ? 0.0 : rtol;
+    ewt[i] = 1.0 / (rt * fabs(y[i]) + at[i]);
+  }
+  return 0;
+}
+
+static void cv_error(int code, const char *module, const char *function, char *msg, void *data) {
+  fz_solver *s = data;
+  (void)module;
+  /* Warnings (CV_WARNING) are not failures; a failure's message is kept for the result. */
+  if (code < 0)
+    snprintf(s->cvmsg, sizeof s->cvmsg, "%s (in %s)", msg, function);
+}
+
+/* ------------------------------------------------------------------ */
+/* Solver lifecycle                                                    */
+/* ------------------------------------------------------------------ */
+
+fz_solver *fz_solver_create(fz_error *err) {
+  fz_solver *s = calloc(1, sizeof *s);
+  if (!s) {
+    fz_error_set(err, FZ_ENOMEM, "fz_solver_create: out of memory");
+    return NULL;
+  }
+  if (SUNContext_Create(NULL, &s->ctx) != 0)
+    goto fail;
+  s->y = N_VNew_Serial(NEQ, s->ctx);
+  s->atol = N_VNew_Serial(NEQ, s->ctx);
+  s->dky = N_VNew_Serial(NEQ, s->ctx);
+  s->dky1 = N_VNew_Serial(NEQ, s->ctx);
+  if (!s->y || !s->atol || !s->dky || !s->dky1)
+    goto fail;
+  N_VConst(0.0, s->y);
+  N_VConst(1.0, s->atol);
+  s->cv = CVodeCreate(CV_ADAMS, s->ctx);
+  if (!s->cv)
+    goto fail;
+  /* Route messages before anything can fail, so that nothing reaches stderr. */
+  if (CVodeSetErrHandlerFn(s->cv, cv_error, s) != CV_SUCCESS)
+    goto fail;
+  /* m = 0: plain fixed-point (functional) iteration, the classical Adams corrector. */
+  s->nls = SUNNonlinSol_FixedPoint(s->y, 0, s->ctx);
+  if (!s->nls)
+    goto fail;
+  return s;
+fail:
+  fz_solver_free(s);
+  fz_error_set(err, FZ_ENOMEM, "fz_solver_create: could not create the CVODE context/memory");
+  return NULL;
+}
+
+void fz_solver_free(fz_solver *s) {
+  if (!s)
+    return;
+  if (s->cv)
+    CVodeFree(&s->cv);
+  if (s->nls)
+    SUNNonlinSolFree(s->nls);
+  if (s->y)
+    N_VDestroy(s->y);
+  if (s->atol)
+    N_VDestroy(s->atol);
+  if (s->dky)
+    N_VDestroy(s->dky);
+  if (s->dky1)
+    N_VDestroy(s->dky1);
+  if (s->ctx)
+    SUNContext_Free(&s->ctx);
+  free(s);
+}
+
+/* ------------------------------------------------------------------ */
+/* One flight                                                          */
+/* ------------------------------------------------------------------ */
+
+typedef struct {
+  fz_solver *s;
+  const fz_flight_problem *p;
+  const fz_flight_opts *o;
+  fz_sample_fn sample;
+  void *user;
+  fz_flight_result *res;
+  fz_error *err;
+  long next_k;       /* index of the next output sample time k * dt_out */
+  double t_sampled;  /* time of the last emitted sample (-1: none) */
+  int have_abg;      /* previous absolute angles known (for unwrapping) */
+  double abg[3];     /* previous (alpha, beta, gamma), continuous */
+  int have_g;        /* g_vmin is known */
+  double g_vmin;     /* v . dv/dt at tlast (minimum-speed bracketing) */
+  double tlast;      /* end of the last processed segment */
+  double ylast[NEQ]; /* state there */
+} flight;
+
+static double now_s(void) {
+  struct timespec ts;
+  clock_gettime(CLOCK_MONOTONIC, &ts);
+  return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+/* Shift angle a by a multiple of 2 pi to the value nearest ref. */
+static double nearest_branch(double a, double ref) {
+  return a - two_pi * floor((a - ref) / two_pi + 0.5);
+}
+
+/* Absolute angles continuous along the flight: of the two equivalent solutions of
+ * R = Rz(gamma) Ry(beta) Rx(alpha), (alpha, beta, gamma) and (alpha + pi, pi - beta, gamma + pi),
+ * take the one nearest the previous sample after removing 2 pi jumps, so that beta (and with it
+ * alpha and gamma) is unwrapped (MODEL.md sec. 1). */
+static void continuous_abg(flight *f, const double R[9], double out[3]) {
+  double a, b, g;
+  fz_matrix_to_abg(R, &a, &b, &g);
+  if (!f->have_abg) {
+    out[0] = a;
+    out[1] = b;
+    out[2] = g;
+  } else {
+    double c[2][3] = {{a, b, g}, {a + pi, pi - b, g + pi}}, d[2] = {0.0, 0.0};
+    for (int k = 0; k < 2; k++)
+      for (int i = 0; i < 3; i++) {
+        c[k][i] = nearest_branch(c[k][i], f->abg[i]);
+        d[k] += (c[k][i] - f->abg[i]) * (c[k][i] - f->abg[i]);
+      }
+    const int k = d[1] < d[0] ? 1 : 0;
+    for (int i = 0; i < 3; i++)
+      out[i] = c[k][i];
+  }
+  f->have_abg = 1;
+  for (int i = 0; i < 3; i++)
+    f->abg[i] = out[i];
+}
+
+/* Fill a sample completely from state y at time t (MODEL.md sec. 6) and pass it on. */
+static int emit_sample(flight *f, double t, const double *y) {
+  const fz_body *b = f->p->body;
+  fz_sample sm;
+  double qu[4], R[9], abg[3];
+  memset(&sm, 0, sizeof sm);
+  sm.t = t;
+  for (int i = 0; i < 3; i++) {
+    sm.r[i] = y[IR + i];
+    sm.v[i] = y[IV + i];
+    sm.w[i] = y[IW + i];
+  }
+  /* The quaternion as integrated: its norm is the model's check (|q| - 1 <= 1e-9). */
+  for (int i = 0; i < 4; i++)
+    sm.q[i] = y[IQ + i];
+  attitude(y + IQ, qu, R);
+  fz_matrix_to_euler(R, &sm.psi, &sm.theta, &sm.phi);
+  continuous_abg(f, R, abg);
+  sm.alpha = abg[0];
+  sm.beta = abg[1];
+  sm.gamma = abg[2];
+  sm.speed = fz_v3_norm(sm.v);
+  sm.omega = fz_v3_norm(sm.w);
+  sm.ke_trans = 0.5 * b->mass * sm.speed * sm.speed;
+  sm.ke_rot = 0.5 * (b->I[0] * sm.w[0] * sm.w[0] + b->I[1] * sm.w[1] * sm.w[1] +
+                     b->I[2] * sm.w[2] * sm.w[2]);
+  sm.rotation = y[IA];
+
+  const double h = y[IR + 2] - f->o->z_ground;
+  const fz_air air = fz_atmosphere_air(f->p->atm, h);
+  double vrel[3], VB[3];
+  relative_velocity(f->p->atm, h, sm.v, R, vrel, VB);
+  const double vr = fz_v3_norm(VB);
+  sm.mach = air.a > 0.0 ? vr / air.a : 0.0;
+  if (air.rho > 0.0 && vr > 0.0) {
+    fz_aero_result ar;
+    fz_aero_eval(f->p->aero, VB, sm.w, air.rho, air.a, &ar);
+    sm.area = ar.area;
+    sm.cd = ar.cd;
+  } else {
+    /* No dynamic pressure: the area is still defined by the direction of motion, Cd is not;
+     * report 0 rather than 0/0. */
+    sm.area = vr > 0.0 ? fz_body_projected_area(b, VB) : 0.0;
+    sm.cd = 0.0;
+  }
+  f->t_sampled = t;
+  return f->sample(f->user, &sm);
+}
+
+/* Record a failure: the result says why, the call returns FZ_ESOLVER (never a silent result). */
+static fz_status fail_cvode(flight *f, int flag, const char *what) {
+  fz_flight_result *res = f->res;
+  char *name = CVodeGetReturnFlagName(flag);
+  const char *msg = f->s->cvmsg[0] ? f->s->cvmsg : what;
+  res->end = FZ_END_FAILED;
+  res->cvode_flag = flag;
+  /* CVODE's message is cut to fit the reason (flag names are <= 24 characters); the full
+   * text goes into err. */
+  snprintf(res->reason, sizeof res->reason, "%.24s: %.120s", name ? name : "CV_UNKNOWN", msg);
+  fz_status st = fz_error_set(f->err, FZ_ESOLVER, "flight failed at t = %.9g s: %s: %s", f->tlast,
+                              name ? name : "CV_UNKNOWN", msg);
+  free(name);
+  return st;
+}
+
+/* Dense state (k = 0) or derivative (k = 1) at t inside the last step. */
+static int dky(flight *f, double t, int k, N_Vector out) {
+  return CVodeGetDky(f->s->cv, t, k, out);
+}
+
+/* Apex: g = v_z; minimum speed: g = v . dv/dt (both from the step's interpolant). */
+static int extremum_fn(flight *f, int which, double t, double *g) {
+  int flag = dky(f, t, 0, f->s->dky);
+  if (flag != CV_SUCCESS)
+    return flag;
+  const double *y = NV_DATA_S(f->s->dky);
+  if (which == 0) {
+    *g = y[IV + 2];
+    return CV_SUCCESS;
+  }
+  flag = dky(f, t, 1, f->s->dky1);
+  if (flag != CV_SUCCESS)
+    return flag;
+  *g = fz_v3_dot(y + IV, NV_DATA_S(f->s->dky1) + IV);
+  return CV_SUCCESS;
+}
+
+/* Bisection for the sign change of g in (lo, hi), g(lo) = glo, to the resolution of doubles;
+ * the root goes to *troot. Returns CVodeGetDky's flag (it cannot fail inside the step). */
+static int bisect(flight *f, int which, double lo, double hi, double glo, double *troot) {
+  for (int it = 0; it < 200; it++) {
+    const double mid = 0.5 * (lo + hi);
+    if (mid <= lo || mid >= hi)
+      break;
+    double g;
+    const int flag = extremum_fn(f, which, mid, &g);
+    if (flag != CV_SUCCESS)
+      return flag;
+    if ((g > 0.0) == (glo > 0.0))
+      lo = mid;
+    else
+      hi = mid;
+  }
+  *troot = 0.5 * (lo + hi);
+  return CV_SUCCESS;
+}
+
+/* Apex and minimum speed over the segment (ta, tb] of the last step (MODEL.md sec. 6): the
+ * segment end, and an interior extremum bracketed by a sign change of g, refined by bisection
+ * on the step's interpolating polynomial (dense output, not the step ends). g at ta is kept
+ * from the previous segment's end (on the previous polynomial), so a step costs one
+ * CVodeGetDky (dv/dt at tb) unless it brackets an extremum. Should the two polynomials disagree
+ * on a sign at ta, the bisection ends at a point of this step: vmin and apex are always speeds
+ * and heights of the trajectory, never under/overestimates. */
+static int scan_extrema(flight *f, double ta, double tb, const double *yb) {
+  fz_flight_result *res = f->res;
+  const double sb = fz_v3_norm(yb + IV);
+  if (yb[IR + 2] > res->apex)
+    res->apex = yb[IR + 2];
+  if (sb < res->vmin)
+    res->vmin = sb;
+  if (!(tb > ta))
+    return CV_SUCCESS;
+  int flag;
+  if (!f->have_g) { /* first step: g(0) on its polynomial */
+    if ((flag = extremum_fn(f, 1, ta, &f->g_vmin)) != CV_SUCCESS)
+      return flag;
+    f->have_g = 1;
+  }
+  if ((flag = dky(f, tb, 1, f->s->dky1)) != CV_SUCCESS)
+    return flag;
+  const double ga[2] = {f->ylast[IV + 2], f->g_vmin};
+  const double gb[2] = {yb[IV + 2], fz_v3_dot(yb + IV, NV_DATA_S(f->s->dky1) + IV)};
+  f->g_vmin = gb[1];
+  for (int which = 0; which < 2; which++) {
+    double tr;
+    /* A maximum of z: v_z goes from + to -; a minimum of |v|: v . a goes from - to +. */
+    const int bracket = which == 0 ? (ga[0] > 0.0 && gb[0] <= 0.0) : (ga[1] < 0.0 && gb[1] >= 0.0);
+    if (!bracket)
+      continue;
+    if ((flag = bisect(f, which, ta, tb, ga[which], &tr)) != CV_SUCCESS)
+      return flag;
+    if ((flag = dky(f, tr, 0, f->s->dky)) != CV_SUCCESS)
+      return flag;
+    const double *y = NV_DATA_S(f->s->dky);
+    if (which == 0 && y[IR + 2] > res->apex)
+      res->apex = y[IR + 2];
+    if (which == 1) {
+      const double sp = fz_v3_norm(y + IV);
+      if (sp < res->vmin)
+        res->vmin = sp;
+    }
+  }
+  return CV_SUCCESS;
+}
+
+/* Output samples at k * dt_out in (ta, tb], interpolated in the last step. */
+static int emit_samples(flight *f, double tb, int *aborted) {
+  if (!f->sample || !(f->o->dt_out > 0.0))
+    return CV_SUCCESS;
+  for (;;) {
+    const double ts = (double)f->next_k * f->o->dt_out;
+    if (ts > tb)
+      break;
+    const int flag = dky(f, ts, 0, f->s->dky);
+    if (flag != CV_SUCCESS)
+      return flag;
+    f->next_k++;
+    if (emit_sample(f, ts, NV_DATA_S(f->s->dky)) != 0) {
+      *aborted = 1;
+      return CV_SUCCESS;
+    }
+  }
+  return CV_SUCCESS;
+}
+
+/* Result fields that follow from the end state. */
+static void finish(flight *f, double t, const double *y) {
+  fz_flight_result *res = f->res;
+  const fz_body *b = f->p->body;
+  res->t = t;
+  for (int i = 0; i < 3; i++) {
+    res->final.r[i] = y[IR + i];
+    res->final.v[i] = y[IV + i];
+    res->final.w[i] = y[IW + i];
+  }
+  for (int i = 0; i < 4; i++)
+    res->final.q[i] = y[IQ + i];
+  const double *v = y + IV, *w = y + IW;
+  res->range = hypot(y[IR] - f->s->xs, y[IR + 1] - f->s->ys);
+  res->speed = fz_v3_norm(v);
+  res->ke_trans = 0.5 * b->mass * res->speed * res->speed;
+  res->ke_rot = 0.5 * (b->I[0] * w[0] * w[0] + b->I[1] * w[1] * w[1] + b->I[2] * w[2] * w[2]);
+  res->omega = fz_v3_norm(w);
+  res->rotation = y[IA];
+  res->revolutions = y[IA] / two_pi;
+  res->impact_angle = atan2(-v[2], hypot(v[0], v[1]));
+  long n = 0;
+  if (CVodeGetNumSteps(f->s->cv, &n) == CV_SUCCESS)
+    res->steps = n;
+  n = 0;
+  if (CVodeGetNumRhsEvals(f->s->cv, &n) == CV_SUCCESS)
+    res->rhs_evals = n;
+}
+
+static fz_status check_input(const fz_solver *s, const fz_flight_problem *p, const fz_state *s0,
+                             const fz_flight_opts *o, const fz_flight_result *res, fz_error *err) {
+  if (!s || !p || !p->body || !p->aero || !p->atm || !s0 || !o || !res)
+    return fz_error_set(err, FZ_EINPUT,
+                        "fz_fly: NULL argument (solver, problem body/aero/atm, state, "
+                        "options and result are required)");
+  fz_status st = fz_flight_opts_check(o, err);
+  if (st != FZ_OK)
+    return st;
+  static const char *const name[13] = {"r[0]", "r[1]", "r[2]", "v[0]", "v[1]", "v[2]", "q[0]",
+                                       "q[1]", "q[2]", "q[3]", "w[0]", "w[1]", "w[2]"};
+  const double *x[13] = {&s0->r[0], &s0->r[1], &s0->r[2], &s0->v[0], &s0->v[1],
+                         &s0->v[2], &s0->q[0], &s0->q[1], &s0->q[2], &s0->q[3],
+                         &s0->w[0], &s0->w[1], &s0->w[2]};
+  for (int i = 0; i < 13; i++)
+    if (!isfinite(*x[i]))
+      return fz_error_set(err, FZ_EINPUT, "initial state %s = %g is not finite", name[i], *x[i]);
+  const double qn =
+      sqrt(s0->q[0] * s0->q[0] + s0->q[1] * s0->q[1] + s0->q[2] * s0->q[2] + s0->q[3] * s0->q[3]);
+  if (!(qn > 1e-150))
+    return fz_error_set(err, FZ_EINPUT, "initial state q = (%g, %g, %g, %g) has zero norm",
+                        s0->q[0], s0->q[1], s0->q[2], s0->q[3]);
+  /* A start below the ground plane is a setup error, not an impact. */
+  if (s0->r[2] < o->z_ground)
+    return fz_error_set(err, FZ_EINPUT,
+                        "initial state r[2] = z = %g m is below the ground plane z_ground = %g m",
+                        s0->r[2], o->z_ground);
+  return FZ_OK;
+}
+
+#define CV_TRY(call)                                                                               \
+  do {                                                                                             \
+    const int flag_ = (call);                                                                      \
+    if (flag_ < 0)                                                                                 \
+      return fail_cvode(&f, flag_, #call);                                                         \
+  } while (0)
+
+fz_status fz_fly(fz_solver *s, const fz_flight_problem *p, const fz_state *s0,
+                 const fz_flight_opts *o, fz_sample_fn sample, void *user, fz_flight_result *res,
+                 fz_error *err) {
+  const double wall0 = now_s();
+  fz_status st = check_input(s, p, s0, o, res, err);
+  if (st != FZ_OK)
+    return st;
+
+  memset(res, 0, sizeof *res);
+  res->n_rings = o->n_rings;
+  for (int k = 0; k < o->n_rings; k++)
+    res->rings[k].radius = o->rings[k];
+
+  s->p = p;
+  s->o = o;
+  s->xs = s0->r[0];
+  s->ys = s0->r[1];
+  s->x0 = o->ring_origin_set ? o->ring_origin[0] : s0->r[0];
+  s->y0 = o->ring_origin_set ? o->ring_origin[1] : s0->r[1];
+  s->cvmsg[0] = '\0';
+  for (int k = 0; k < o->n_rings; k++)
+    s->ring2[k] = o->rings[k] * o->rings[k];
+
+  flight f;
+  memset(&f, 0, sizeof f);
+  f.s = s;
+  f.p = p;
+  f.o = o;
+  f.sample = sample;
+  f.user = user;
+  f.res = res;
+  f.err = err;
+  f.t_sampled = -1.0;
+  f.next_k = 1;
+
+  /* Initial state; q is normalised once here so that |q| - 1 starts at round-off. */
+  double *y = NV_DATA_S(s->y);
+  const double qn =
+      sqrt(s0->q[0] * s0->q[0] + s0->q[1] * s0->q[1] + s0->q[2] * s0->q[2] + s0->q[3] * s0->q[3]);
+  for (int i = 0; i < 3; i++) {
+    y[IR + i] = s0->r[i];
+    y[IV + i] = s0->v[i];
+    y[IW + i] = s0->w[i];
+  }
+  for (int i = 0; i < 4; i++)
+    y[IQ + i] = s0->q[i] / qn;
+  y[IA] = 0.0;
+  memcpy(f.ylast, y, sizeof f.ylast);
+  f.tlast = 0.0;
+  res->apex = y[IR + 2];
+  res->vmin = fz_v3_norm(y + IV);
+
+  double *at = NV_DATA_S(s->atol);
+  for (int i = 0; i < 3; i++) {
+    at[IR + i] = o->atol_r;
+    at[IV + i] = o->atol_v;
+    at[IW + i] = o->atol_w;
+  }
+  for (int i = 0; i < 4; i++)
+    at[IQ + i] = o->atol_q;
+  at[IA] = FZ_ATOL_ROT;
+
+  if (!s->initialised) {
+    CV_TRY(CVodeInit(s->cv, cv_rhs, 0.0, s->y));
+    CV_TRY(CVodeSetNonlinearSolver(s->cv, s->nls));
+    CV_TRY(CVodeSetUserData(s->cv, s));
+    /* A root function that is exactly zero at t = 0 (a start on the ground plane) is handled
+     * below; CVODE's warning about it is not needed. */
+    CV_TRY(CVodeSetNoInactiveRootWarn(s->cv));
+    s->initialised = 1;
+  } else {
+    CV_TRY(CVodeReInit(s->cv, 0.0, s->y));
+  }
+  CV_TRY(CVodeWFtolerances(s->cv, cv_ewt));
+  CV_TRY(CVodeSetMaxOrd(s->cv, o->max_order));
+  /* CV_ONE_STEP takes one step per call, so CVODE's per-call limit never applies; the
+   * flight-wide max_steps is enforced in the loop below. Stop time: one-shot, cleared by
+   * CVodeReInit (PLATFORM.md), so set for every flight. */
+  CV_TRY(CVodeSetMaxNumSteps(s->cv, o->max_steps));
+  CV_TRY(CVodeSetStopTime(s->cv, o->t_max));
+  /* Reset the root functions completely (count and CVODE's per-root activity flags). */
+  CV_TRY(CVodeRootInit(s->cv, 0, NULL));
+  CV_TRY(CVodeRootInit(s->cv, 1 + o->n_rings, cv_roots));
+  s->rootdir[0] = -1;
+  for (int k = 0; k < o->n_rings; k++)
+    s->rootdir[1 + k] = 1;
+  CV_TRY(CVodeSetRootDirection(s->cv, s->rootdir));
+
+  int aborted = 0;
+  if (sample && o->dt_out > 0.0 && emit_sample(&f, 0.0, y) != 0)
+    aborted = 1;
+
+  /* A start on the ground plane that is not moving up is an impact at t = 0: CVODE's root
+   * finding ignores a root function that is zero at the initial time. */
+  const int grounded = y[IR + 2] == o->z_ground && !(y[IV + 2] > 0.0);
+  if (grounded)
+    res->end = FZ_END_GROUND;
+
+  int done = grounded;
+  while (!done && !aborted) {
+    sunrealtype tret = 0.0;
+    const int flag = CVode(s->cv, o->t_max, s->y, &tret, CV_ONE_STEP);
+    if (flag < 0) {
+      finish(&f, f.tlast, f.ylast);
+      res->wall_s = now_s() - wall0;
+      return fail_cvode(&f, flag, "CVode failed");
+    }
+    int fl = scan_extrema(&f, f.tlast, tret, y);
+    if (fl == CV_SUCCESS)
+      fl = emit_samples(&f, tret, &aborted);
+    if (fl != CV_SUCCESS) {
+      finish(&f, f.tlast, f.ylast);
+      res->wall_s = now_s() - wall0;
+      return fail_cvode(&f, fl, "CVodeGetDky failed inside the last step");
+    }
+    f.tlast = tret;
+    memcpy(f.ylast, y, sizeof f.ylast);
+    if (aborted)
+      break;
+
+    if (flag == CV_ROOT_RETURN) {
+      int found[FZ_MAX_RINGS + 1];
+      CV_TRY(CVodeGetRootInfo(s->cv, found));
+      for (int k = 0; k < o->n_rings; k++) {
+        fz_ring *rg = &res->rings[k];
+        if (found[1 + k] == 0 || rg->crossed)
+          continue;
+        /* y is CVODE's interpolant at the located root, not the step end. */
+        rg->crossed = 1;
+        rg->t = tret;
+        rg->x = y[IR + 0];
+        rg->y = y[IR + 1];
+        rg->z = y[IR + 2];
+        for (int i = 0; i < 3; i++)
+          rg->v[i] = y[IV + i];
+        rg->speed = fz_v3_norm(rg->v);
+        rg->ke = 0.5 * p->body->mass * rg->speed * rg->speed;
+      }
+      if (found[0] != 0) {
+        res->end = FZ_END_GROUND;
+        done = 1;
+      }
+    }
+    if (!done && (flag == CV_TSTOP_RETURN || tret >= o->t_max)) {
+      res->end = FZ_END_TMAX;
+      done = 1;
+    }
+    if (!done) {
+      long nst = 0;
+      CV_TRY(CVodeGetNumSteps(s->cv, &nst));
+      if (nst >= o->max_steps) {
+        /* The same condition CVODE reports as CV_TOO_MUCH_WORK in CV_NORMAL mode, here for the
+         * whole flight. */
+        finish(&f, f.tlast, f.ylast);
+        res->wall_s = now_s() - wall0;
+        snprintf(s->cvmsg, sizeof s->cvmsg,
+                 "max_steps = %ld internal steps reached before the flight ended (t = %.9g s)",
+                 o->max_steps, tret);
+        return fail_cvode(&f, CV_TOO_MUCH_WORK, "");
+      }
+    }
+  }
+
+  finish(&f, f.tlast, f.ylast);
+  if (!aborted && sample && o->dt_out > 0.0 && f.t_sampled != f.tlast &&
+      emit_sample(&f, f.tlast, f.ylast) != 0)
+    aborted = 1;
+  res->wall_s = now_s() - wall0;
+  if (aborted) {
+    res->end = FZ_END_FAILED;
+    res->cvode_flag = 0;
+    snprintf(res->reason, sizeof res->reason, "stopped by the sample callback at t = %.9g s",
+             f.t_sampled);
+    return fz_error_set(err, FZ_ESOLVER, "flight %s", res->reason);
+  }
+  return FZ_OK;
+}
