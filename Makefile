@@ -17,7 +17,7 @@ PKG_LIBS   := $(shell pkg-config --libs $(PKGS) 2>/dev/null) -lhdf5_hl
 SUN_LIBS   := -lsundials_cvode -lsundials_nvecserial -lsundials_sunnonlinsolfixedpoint
 
 OPT     ?= -O2
-CFLAGS  := -std=c11 $(OPT) -g -Wall -Wextra -pedantic -Werror -D_DEFAULT_SOURCE -fopenmp \
+CFLAGS  := -std=c11 $(OPT) -g -fno-math-errno -Wall -Wextra -pedantic -Werror -D_DEFAULT_SOURCE -fopenmp \
            -Iinclude -Isrc $(PKG_CFLAGS)
 LDLIBS  := $(PKG_LIBS) $(SUN_LIBS) -lm
 LDFLAGS := -fopenmp

@@ -1,0 +1,616 @@
+/* aero.c -- aerodynamic force and moment on a tri-axial ellipsoid (MODEL.md sec. 4).
+ *
+ * The surface x = D s, s on the unit sphere, D = diag(a, b, c), has the exact
+ * outward vector area element n dA = a b c D^-1 s dOmega. With y = D^-1 s and
+ * V_p = V + omega x x the windward test is h = y . V_p > 0 and (n . V_p)^2 =
+ * h^2 / |y|^2, so the Newtonian pressure force is
+ *     dF = -(1/2) rho K Cpmax a b c (max(0, h)^2 / |y|^2) y dOmega,
+ * and x x y = (s1 s2 (b/c - c/b), s0 s2 (c/a - a/c), s0 s1 (a/b - b/a)), so the
+ * moment needs only products of the components of s. The spin enters h as
+ * h = (D^-1 V) . s + s^T S s with S the symmetric part of D^-1 [omega]x D.
+ * (aero_reference.c integrates exactly this, in the body's own coordinates.)
+ *
+ * Fast rule (fz_aero_eval). MODEL.md's product rule aligned with the windward
+ * pole in s needs ~1/(c/a) nodes per direction because 1/|y|^2 peaks in a band
+ * of width ~c/a around the rim. fragzone instead integrates over a unit vector m
+ * with s = P m / |P m|, P = D^alpha (alpha = 0.4): the rim band widens to
+ * ~(c/a)^(1-alpha) while the flat faces, whose area the map crowds into a cap
+ * of width ~(c/a)^alpha, stay resolved; alpha = 0 is MODEL.md's rule, alpha = 1
+ * the Gauss map. With z = D^(alpha-1) m (along the normal), x = D^(alpha+1) m /
+ * |P m| and dOmega_s = det P / |P m|^3 dOmega_m (Jacobian of m -> Pm/|Pm|):
+ *     n dA = a b c det P z / |P m|^4 dOmega_m,  (n . V_p)^2 = (z . V_p)^2 / |z|^2,
+ *     z . V_p = g . m + m^T S m / |P m|,  g = D^(alpha-1) V,
+ * S the symmetric part of D^(alpha-1) [omega]x D^(alpha+1). The windward set
+ * without spin is exactly the half-sphere g . m > 0, so a product rule aligned
+ * with w = g / |g| (Gauss-Legendre in mu = m . w, trapezoid in azimuth) is still
+ * exact for a sphere (P is then a multiple of I). With spin |m^T S m| / |P m|
+ * <= ||S||_2 / min|P m| with ||S||_2 <= sqrt(2/3) ||S||_F (S is traceless), so
+ * the windward set lies in mu > -mu0: the mu interval is extended down to -mu0
+ * and max(0, z . V_p)^2 is evaluated at the nodes, so no windward area is
+ * missed. The moment needs x x z = (kx_0 m1 m2, kx_1 m0 m2, kx_2 m0 m1) / |P m|
+ * only. The rule size is chosen from the body's flatness (min/max semi-axis) by
+ * measurement (bench/bench_aero.c) so that MODEL.md's accuracy requirement
+ * holds with margin. Node tables are built once in fz_aero_create.
+ */
+#include "aero_internal.h"
+#include "fragzone.h"
+#include "quadrature.h"
+#include "vec.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+/* DDESB TP-12 (Zaker 1975) Fig. 3, after Dunn & Porter, BRL MR 915 (1955): drag
+ * of randomly tumbling steel fragments on mean presented area; a copy of
+ * data/drag_fragment_tp12.csv (the library does no I/O; a test checks the copy). */
+const fz_cd_table fz_cd_fragment_tp12 = {
+    10,
+    {0.0, 0.5, 0.8, 1.0, 1.2, 1.5, 2.0, 2.5, 3.0, 10.0},
+    {1.079, 1.079, 1.124, 1.233, 1.351, 1.399, 1.346, 1.302, 1.280, 1.280},
+};
+
+/* Largest explicit rule accepted: far beyond any accuracy need (MODEL.md's
+ * table converges by 32 x 64), small enough to stay a cheap allocation. */
+#define FZ_AERO_MAX_MU 1024
+#define FZ_AERO_MAX_LAMBDA 4096
+
+struct fz_aero {
+  fz_aero_model model;
+  fz_body body;
+  int n_mu, n_lambda;
+  double d[3];            /* semi-axes */
+  double p[3], p2[3];     /* P = D^alpha and its square */
+  double z[3], z2[3];     /* D^(alpha-1): z = D^(alpha-1) m is along the normal */
+  double x[3];            /* D^(alpha+1): x = D^(alpha+1) m / |P m| */
+  double kx[3];           /* x x z = kx * (m1 m2, m0 m2, m0 m1) / |P m| */
+  double abc, detp, pmin; /* a b c, det P, min |P m| over the sphere */
+  double *gx, *gw;        /* Gauss-Legendre nodes and weights on [-1, 1], n_mu */
+  double *cl, *sl;        /* cos and sin of the azimuth nodes, n_lambda */
+};
+
+/* ------------------------------------------------------------------ */
+/* Coefficients                                                         */
+/* ------------------------------------------------------------------ */
+
+double fz_cpmax(double mach, double gamma) {
+  const double g = gamma;
+  if (!(g > 1.0) || !(mach >= 0.0))
+    return NAN;
+  if (mach == 0.0)
+    return 1.0;
+  if (isinf(mach)) /* the limit of the Rayleigh pitot formula */
+    return 4.0 / (g + 1.0) * pow((g + 1.0) * (g + 1.0) / (4.0 * g), g / (g - 1.0));
+  const double m2 = mach * mach;
+  if (mach < 1.0) {
+    /* (1 + x)^e - 1 as expm1(e log1p(x)): no cancellation as M -> 0, where the
+     * textbook form loses all digits (Cpmax = 1 + M^2/4 + (2-g) M^4/24 + ...). */
+    const double x = 0.5 * (g - 1.0) * m2;
+    return 2.0 / (g * m2) * expm1(g / (g - 1.0) * log1p(x));
+  }
+  const double r = (g + 1.0) * (g + 1.0) * m2 / (4.0 * g * m2 - 2.0 * (g - 1.0));
+  return 2.0 / (g * m2) * (pow(r, g / (g - 1.0)) * (1.0 - g + 2.0 * g * m2) / (g + 1.0) - 1.0);
+}
+
+double fz_cd_table_eval(const fz_cd_table *t, double mach) {
+  if (t->n <= 0)
+    return NAN;
+  if (t->n == 1 || mach <= t->mach[0])
+    return t->cd[0];
+  if (mach >= t->mach[t->n - 1])
+    return t->cd[t->n - 1];
+  int lo = 0, hi = t->n - 1; /* mach[lo] < mach < mach[hi] */
+  while (hi - lo > 1) {
+    const int mid = (lo + hi) / 2;
+    if (t->mach[mid] <= mach)
+      lo = mid;
+    else
+      hi = mid;
+  }
+  const double f = (mach - t->mach[lo]) / (t->mach[hi] - t->mach[lo]);
+  return t->cd[lo] + f * (t->cd[hi] - t->cd[lo]);
+}
+
+void fz_aero_model_preset(fz_aero_model *model, fz_aero_preset preset) {
+  memset(model, 0, sizeof *model);
+  model->preset = preset;
+  model->K = 1.0;
+  model->cpb = 0.0;
+  model->cf = 0.0;
+  model->cd_const = 1.28; /* DDESB TP-12's recommended constant */
+  model->pm_current_area = 0;
+  model->gamma = 1.4;
+  model->n_mu = 0;
+  model->n_lambda = 0;
+  if (preset == FZ_AERO_FRAGMENT) {
+    model->K = 0.0; /* K(M) = 2 Cd_ref(M) / Cpmax(M) from the table */
+    model->table = fz_cd_fragment_tp12;
+  }
+}
+
+static const char *const preset_names[] = {"newtonian", "fragment", "point-mass", "custom"};
+
+fz_status fz_aero_preset_parse(const char *name, fz_aero_preset *out, fz_error *err) {
+  for (int i = 0; i < 4; ++i) {
+    if (name != NULL && strcmp(name, preset_names[i]) == 0) {
+      *out = (fz_aero_preset)i;
+      return FZ_OK;
+    }
+  }
+  return fz_error_set(err, FZ_EINPUT,
+                      "aero preset '%s' is unknown (allowed: newtonian, fragment, point-mass, "
+                      "custom)",
+                      name != NULL ? name : "(null)");
+}
+
+const char *fz_aero_preset_name(fz_aero_preset p) {
+  if ((int)p < 0 || (int)p > 3)
+    return "unknown";
+  return preset_names[p];
+}
+
+static fz_status check_table(const fz_cd_table *t, fz_error *err) {
+  if (t->n < 0 || t->n > FZ_TABLE_MAX)
+    return fz_error_set(err, FZ_EINPUT, "aero.table: %d points is out of range (allowed: 0 to %d)",
+                        t->n, FZ_TABLE_MAX);
+  for (int i = 0; i < t->n; ++i) {
+    if (!isfinite(t->mach[i]) || t->mach[i] < 0.0)
+      return fz_error_set(err, FZ_EINPUT,
+                          "aero.table: mach[%d] = %g is out of range (allowed: finite, >= 0)", i,
+                          t->mach[i]);
+    if (!isfinite(t->cd[i]) || t->cd[i] < 0.0)
+      return fz_error_set(err, FZ_EINPUT,
+                          "aero.table: cd[%d] = %g is out of range (allowed: finite, >= 0)", i,
+                          t->cd[i]);
+    if (i > 0 && !(t->mach[i] > t->mach[i - 1]))
+      return fz_error_set(err, FZ_EINPUT,
+                          "aero.table: Mach numbers must be strictly increasing, but mach[%d] = %g "
+                          "follows mach[%d] = %g",
+                          i, t->mach[i], i - 1, t->mach[i - 1]);
+  }
+  return FZ_OK;
+}
+
+fz_status fz_aero_model_check(const fz_aero_model *m, fz_error *err) {
+  if ((int)m->preset < 0 || (int)m->preset > 3)
+    return fz_error_set(err, FZ_EINPUT,
+                        "aero.preset = %d is unknown (allowed: newtonian, fragment, point-mass, "
+                        "custom)",
+                        (int)m->preset);
+  fz_status st = check_table(&m->table, err);
+  if (st != FZ_OK)
+    return st;
+  if (!(m->gamma > 1.0 && m->gamma <= 3.0))
+    return fz_error_set(err, FZ_EINPUT, "aero.gamma = %g is out of range (allowed: 1 < gamma <= 3)",
+                        m->gamma);
+  if (m->preset == FZ_AERO_POINT_MASS) {
+    if (m->table.n == 0 && !(isfinite(m->cd_const) && m->cd_const >= 0.0))
+      return fz_error_set(err, FZ_EINPUT,
+                          "aero.cd_const = %g is out of range (allowed: finite, >= 0; or give "
+                          "aero.table)",
+                          m->cd_const);
+    if (m->pm_current_area != 0 && m->pm_current_area != 1)
+      return fz_error_set(err, FZ_EINPUT,
+                          "aero.pm_current_area = %d is out of range (allowed: 0 = mean area S/4, "
+                          "1 = current A(u))",
+                          m->pm_current_area);
+    return FZ_OK;
+  }
+  if (!isfinite(m->K))
+    return fz_error_set(err, FZ_EINPUT,
+                        "aero.K = %g is out of range (allowed: finite; > 0 a constant, <= 0 from "
+                        "aero.table)",
+                        m->K);
+  if (m->K <= 0.0 && m->table.n == 0)
+    return fz_error_set(err, FZ_EINPUT,
+                        "aero.K = %g asks for K(M) from the Cd table, but aero.table is empty "
+                        "(allowed: K > 0, or a table with 1 to %d points)",
+                        m->K, FZ_TABLE_MAX);
+  if (!(isfinite(m->cpb) && m->cpb <= 0.0))
+    return fz_error_set(err, FZ_EINPUT,
+                        "aero.cpb = %g is out of range (allowed: base pressure coefficient <= 0)",
+                        m->cpb);
+  if (!(isfinite(m->cf) && m->cf >= 0.0))
+    return fz_error_set(err, FZ_EINPUT,
+                        "aero.cf = %g is out of range (allowed: skin friction coefficient >= 0)",
+                        m->cf);
+  if (m->n_mu < 0 || m->n_mu > FZ_AERO_MAX_MU)
+    return fz_error_set(err, FZ_EINPUT,
+                        "aero.n_mu = %d is out of range (allowed: 0 = automatic, or 1 to %d)",
+                        m->n_mu, FZ_AERO_MAX_MU);
+  if (m->n_lambda < 0 || m->n_lambda > FZ_AERO_MAX_LAMBDA)
+    return fz_error_set(err, FZ_EINPUT,
+                        "aero.n_lambda = %d is out of range (allowed: 0 = 2 n_mu, or 3 to %d)",
+                        m->n_lambda, FZ_AERO_MAX_LAMBDA);
+  if (m->n_lambda > 0 && m->n_lambda < 3)
+    return fz_error_set(err, FZ_EINPUT,
+                        "aero.n_lambda = %d is out of range (allowed: 0 = 2 n_mu, or 3 to %d)",
+                        m->n_lambda, FZ_AERO_MAX_LAMBDA);
+  if (m->n_mu == 0 && m->n_lambda != 0)
+    return fz_error_set(err, FZ_EINPUT,
+                        "aero.n_lambda = %d needs an explicit aero.n_mu (n_mu = 0 is the "
+                        "automatic rule, which chooses both)",
+                        m->n_lambda);
+  return FZ_OK;
+}
+
+/* ------------------------------------------------------------------ */
+/* Shared pieces of an evaluation                                       */
+/* ------------------------------------------------------------------ */
+
+int fz_aero_begin(const fz_aero_model *model, const fz_body *body, const double V[3], double rho,
+                  double sound, fz_aero_result *out) {
+  const double speed = fz_v3_norm(V);
+  memset(out, 0, sizeof *out);
+  if (speed == 0.0)
+    out->mach = 0.0;
+  else
+    out->mach = sound > 0.0 ? speed / sound : INFINITY;
+  out->cpmax = fz_cpmax(out->mach, model->gamma);
+  if (model->preset == FZ_AERO_POINT_MASS)
+    out->K = 0.0; /* no pressure law */
+  else if (model->K > 0.0)
+    out->K = model->K;
+  else /* MODEL.md sec. 4, `fragment`: K(M) = 2 Cd_ref(M) / Cpmax(M) */
+    out->K = 2.0 * fz_cd_table_eval(&model->table, out->mach) / out->cpmax;
+  /* With no direction the mean presented area S/4 is the only meaningful area. */
+  out->area = speed > 0.0 ? fz_body_projected_area(body, V) : 0.25 * body->S;
+  return speed > 0.0 && rho != 0.0;
+}
+
+void fz_aero_point_mass(const fz_aero_model *model, const fz_body *body, const double V[3],
+                        double rho, fz_aero_result *out) {
+  const double speed = fz_v3_norm(V);
+  const double cd =
+      model->table.n > 0 ? fz_cd_table_eval(&model->table, out->mach) : model->cd_const;
+  const double aref = model->pm_current_area ? out->area : 0.25 * body->S;
+  const double f = -0.5 * rho * cd * aref * speed;
+  fz_v3_scale(V, f, out->F);
+  out->M[0] = out->M[1] = out->M[2] = 0.0;
+}
+
+void fz_aero_add_base_pressure(const fz_aero_model *model, const fz_body *body, const double V[3],
+                               double rho, fz_aero_result *out) {
+  if (model->cpb == 0.0)
+    return;
+  const double d[3] = {body->a, body->b, body->c};
+  double g[3];
+  for (int k = 0; k < 3; ++k)
+    g[k] = V[k] / d[k];
+  const double pb = 0.5 * rho * fz_v3_dot(V, V) * model->cpb;
+  const double f = M_PI * body->a * body->b * body->c * pb / fz_v3_norm(g);
+  for (int k = 0; k < 3; ++k)
+    out->F[k] += f * g[k] / d[k];
+}
+
+void fz_aero_finish(const double V[3], double rho, fz_aero_result *out) {
+  const double speed = fz_v3_norm(V);
+  const double q = 0.5 * rho * speed * speed;
+  out->cd = -fz_v3_dot(out->F, V) / (speed * q * out->area);
+}
+
+void fz_aero_spin_tensor(const double d[3], const double w[3], double S[9]) {
+  /* W = [omega]x; (D^-1 W D)_ij = W_ij d_j / d_i, its symmetric part
+   * S_ij = W_ij (d_j/d_i - d_i/d_j) / 2 (W antisymmetric). */
+  const double W[9] = {0.0, -w[2], w[1], w[2], 0.0, -w[0], -w[1], w[0], 0.0};
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j)
+      S[3 * i + j] = 0.5 * W[3 * i + j] * (d[j] / d[i] - d[i] / d[j]);
+}
+
+/* ------------------------------------------------------------------ */
+/* The fast rule                                                        */
+/* ------------------------------------------------------------------ */
+
+/* Exponent of the intermediate parametrisation s = D^FZ_ALPHA m / |D^FZ_ALPHA m|
+ * (see the file comment); 0.4 measured best over alpha in [0, 0.8]. */
+#define FZ_ALPHA 0.4
+
+/* Automatic rule size from the flatness r = min/max semi-axis, measured with
+ * bench/bench_aero.c (and finer c/a bands in the same way) against the
+ * reference over random directions, shapes b/a in [0.2, 1] and spin ratios up
+ * to 0.2. Worst force error in each band at spin ratio <= 0.05 / <= 0.2:
+ *   c/a [0.05, 0.07) 20 x 40: 1.5e-5 / 6.1e-4     [0.07, 0.1) 16 x 32: 1.9e-5 / 1.1e-3
+ *   c/a [0.1, 0.2)   12 x 24: 7.1e-5 / 5.4e-4     [0.2, 0.3)  10 x 20: 6.0e-6 / 3.0e-4
+ *   c/a >= 0.3        8 x 16: 4.0e-6 / 5.0e-5
+ * i.e. at least 9x below MODEL.md's 1e-3 / 1e-2 (moments: further below 1e-2 /
+ * 3e-2). Below c/a = 0.05 (outside the requirement) larger rules keep the error
+ * small. n_lambda = 2 n_mu: the azimuth circle is twice as long as the mu range. */
+static void auto_rule(double r, int *n_mu, int *n_lambda) {
+  int n;
+  if (r >= 0.3)
+    n = 8;
+  else if (r >= 0.2)
+    n = 10;
+  else if (r >= 0.1)
+    n = 12;
+  else if (r >= 0.07)
+    n = 16;
+  else if (r >= 0.05)
+    n = 20;
+  else if (r >= 0.035)
+    n = 24;
+  else
+    n = 32;
+  *n_mu = n;
+  *n_lambda = 2 * n;
+}
+
+fz_aero *fz_aero_create(const fz_aero_model *model, const fz_body *body, fz_error *err) {
+  if (fz_aero_model_check(model, err) != FZ_OK)
+    return NULL;
+  if (!(body->a > 0.0 && body->b > 0.0 && body->c > 0.0 && isfinite(body->a) && isfinite(body->b) &&
+        isfinite(body->c) && body->S > 0.0 && isfinite(body->S))) {
+    fz_error_set(err, FZ_EINPUT,
+                 "aero: body semi-axes (%g, %g, %g) m and surface area %g m^2 must be positive "
+                 "and finite (initialise the body with fz_body_init)",
+                 body->a, body->b, body->c, body->S);
+    return NULL;
+  }
+  int n_mu = model->n_mu, n_lambda = model->n_lambda;
+  const double dmin = fmin(body->a, fmin(body->b, body->c));
+  if (n_mu == 0) {
+    const double dmax = fmax(body->a, fmax(body->b, body->c));
+    auto_rule(dmin / dmax, &n_mu, &n_lambda);
+  } else if (n_lambda == 0) {
+    n_lambda = 2 * n_mu;
+  }
+  fz_aero *ae = calloc(1, sizeof *ae);
+  double *buf = malloc(sizeof(double) * (size_t)(2 * n_mu + 2 * n_lambda));
+  if (ae == NULL || buf == NULL) {
+    free(ae);
+    free(buf);
+    fz_error_set(err, FZ_ENOMEM, "aero: out of memory for a %d x %d rule", n_mu, n_lambda);
+    return NULL;
+  }
+  ae->model = *model;
+  ae->body = *body;
+  ae->n_mu = n_mu;
+  ae->n_lambda = n_lambda;
+  ae->gx = buf;
+  ae->gw = buf + n_mu;
+  ae->cl = buf + 2 * n_mu;
+  ae->sl = buf + 2 * n_mu + n_lambda;
+  fz_quad_gauss_legendre(n_mu, ae->gx, ae->gw);
+  for (int l = 0; l < n_lambda; ++l) {
+    const double lam = 2.0 * M_PI * l / n_lambda;
+    ae->cl[l] = cos(lam);
+    ae->sl[l] = sin(lam);
+  }
+  const double al = FZ_ALPHA;
+  ae->d[0] = body->a;
+  ae->d[1] = body->b;
+  ae->d[2] = body->c;
+  for (int k = 0; k < 3; ++k) {
+    ae->p[k] = pow(ae->d[k], al);
+    ae->p2[k] = ae->p[k] * ae->p[k];
+    ae->z[k] = pow(ae->d[k], al - 1.0);
+    ae->z2[k] = ae->z[k] * ae->z[k];
+    ae->x[k] = pow(ae->d[k], al + 1.0);
+  }
+  /* (x x z)_i = kx_i m_j m_k / |P m| for (i, j, k) cyclic */
+  for (int i = 0; i < 3; ++i) {
+    const int j = (i + 1) % 3, k = (i + 2) % 3;
+    ae->kx[i] = ae->x[j] * ae->z[k] - ae->x[k] * ae->z[j];
+  }
+  ae->abc = body->a * body->b * body->c;
+  ae->detp = ae->p[0] * ae->p[1] * ae->p[2];
+  ae->pmin = pow(dmin, al);
+  return ae;
+}
+
+void fz_aero_free(fz_aero *aero) {
+  if (aero == NULL)
+    return;
+  free(aero->gx);
+  free(aero);
+}
+
+void fz_aero_rule(const fz_aero *aero, int *n_mu, int *n_lambda) {
+  const int pm = aero->model.preset == FZ_AERO_POINT_MASS;
+  if (n_mu != NULL)
+    *n_mu = pm ? 0 : aero->n_mu;
+  if (n_lambda != NULL)
+    *n_lambda = pm ? 0 : aero->n_lambda;
+}
+
+/* Orthonormal e1, e2 completing w (unit) to a right-handed frame. */
+static void complete_frame(const double w[3], double e1[3], double e2[3]) {
+  /* Cross with the coordinate axis least aligned with w: well conditioned. */
+  double t[3] = {0.0, 0.0, 0.0};
+  const double ax = fabs(w[0]), ay = fabs(w[1]), az = fabs(w[2]);
+  t[(ax <= ay && ax <= az) ? 0 : (ay <= az ? 1 : 2)] = 1.0;
+  fz_v3_cross(w, t, e1);
+  fz_v3_scale(e1, 1.0 / fz_v3_norm(e1), e1);
+  fz_v3_cross(w, e1, e2);
+}
+
+/* The rule's frame for one evaluation: pole w along g = D^(alpha-1) V, the
+ * spin tensor and the lower end of the mu interval. */
+typedef struct {
+  double g[3], gn, w[3], e1[3], e2[3];
+  double S[9];  /* symmetric part of D^(alpha-1) [omega]x D^(alpha+1) */
+  double mu_lo; /* -mu0, mu0 bounding the spin term */
+} rule_frame;
+
+static void make_frame(const fz_aero *ae, const double V[3], const double om[3], rule_frame *fr) {
+  for (int k = 0; k < 3; ++k)
+    fr->g[k] = V[k] * ae->z[k];
+  fr->gn = fz_v3_norm(fr->g);
+  fz_v3_scale(fr->g, 1.0 / fr->gn, fr->w);
+  complete_frame(fr->w, fr->e1, fr->e2);
+  const double W[9] = {0.0, -om[2], om[1], om[2], 0.0, -om[0], -om[1], om[0], 0.0};
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j)
+      fr->S[3 * i + j] = 0.5 * W[3 * i + j] * (ae->z[i] * ae->x[j] - ae->z[j] * ae->x[i]);
+  /* |m^T S m| / |P m| <= ||S||_2 / min|P m| and ||S||_2 <= sqrt(2/3) ||S||_F
+   * for a traceless symmetric S (its diagonal is zero). */
+  const double sf2 = 2.0 * (fr->S[1] * fr->S[1] + fr->S[2] * fr->S[2] + fr->S[5] * fr->S[5]);
+  fr->mu_lo = -fmin(1.0, sqrt(2.0 / 3.0 * sf2) / (ae->pmin * fr->gn));
+}
+
+/* One row (fixed mu) of the pressure rule: the inner loop over the azimuth
+ * nodes, branch-free (max(0, h) = (h + |h|) / 2, exact) over structure-of-arrays
+ * node tables. GCC vectorises it only without errno for sqrt (-fno-math-errno:
+ * 1.5 to 2x faster, measured); a function attribute cannot switch that for a
+ * builtin, so it is left to the build flags. */
+typedef struct {
+  double b[3], p[3], q[3]; /* m = b + p cos(lambda) + q sin(lambda) */
+  double hmu;              /* g . m */
+  double s01, s02, s12;    /* 2 S_ij */
+  double pq[3], zq[3];     /* P^2 and D^(2 alpha - 2) */
+} row_args;
+
+static void pressure_row(const row_args *ra, int nl, const double *cl, const double *sl,
+                         double out[6]) {
+  const double b0 = ra->b[0], b1 = ra->b[1], b2 = ra->b[2];
+  const double p0 = ra->p[0], p1 = ra->p[1], p2 = ra->p[2];
+  const double q0 = ra->q[0], q1 = ra->q[1], q2 = ra->q[2];
+  const double pq0 = ra->pq[0], pq1 = ra->pq[1], pq2 = ra->pq[2];
+  const double zq0 = ra->zq[0], zq1 = ra->zq[1], zq2 = ra->zq[2];
+  const double s01 = ra->s01, s02 = ra->s02, s12 = ra->s12, hmu = ra->hmu;
+  double a0 = 0.0, a1 = 0.0, a2 = 0.0, c0 = 0.0, c1 = 0.0, c2 = 0.0;
+#pragma omp simd reduction(+ : a0, a1, a2, c0, c1, c2)
+  for (int l = 0; l < nl; ++l) {
+    const double m0 = b0 + p0 * cl[l] + q0 * sl[l];
+    const double m1 = b1 + p1 * cl[l] + q1 * sl[l];
+    const double m2 = b2 + p2 * cl[l] + q2 * sl[l];
+    const double mm0 = m0 * m0, mm1 = m1 * m1, mm2 = m2 * m2;
+    const double q2m = pq0 * mm0 + pq1 * mm1 + pq2 * mm2; /* |P m|^2 */
+    const double z2m = zq0 * mm0 + zq1 * mm1 + zq2 * mm2; /* |z|^2 */
+    /* one sqrt and one division per node: inv = 1 / (|z|^2 |P m|^5) */
+    const double qn = sqrt(q2m), zq4 = z2m * q2m * q2m;
+    const double inv = 1.0 / (zq4 * qn);
+    const double rq = inv * zq4; /* 1 / |P m| */
+    const double m12 = m1 * m2, m02 = m0 * m2, m01 = m0 * m1;
+    double h = hmu + (s01 * m01 + s02 * m02 + s12 * m12) * rq; /* z . V_p */
+    h = 0.5 * (h + fabs(h));
+    const double fq = h * h * inv; /* f / |P m| */
+    const double f = fq * qn;      /* max(0, h)^2 / (|z|^2 |P m|^4) */
+    a0 += f * m0;
+    a1 += f * m1;
+    a2 += f * m2;
+    c0 += fq * m12;
+    c1 += fq * m02;
+    c2 += fq * m01;
+  }
+  out[0] = a0;
+  out[1] = a1;
+  out[2] = a2;
+  out[3] = c0;
+  out[4] = c1;
+  out[5] = c2;
+}
+
+/* Windward pressure part: F and M per unit (-(1/2) rho K Cpmax a b c det P). */
+static void pressure_sums(const fz_aero *ae, const rule_frame *fr, double F[3], double M[3]) {
+  row_args ra;
+  ra.s01 = 2.0 * fr->S[1];
+  ra.s02 = 2.0 * fr->S[2];
+  ra.s12 = 2.0 * fr->S[5];
+  for (int k = 0; k < 3; ++k) {
+    ra.pq[k] = ae->p2[k];
+    ra.zq[k] = ae->z2[k];
+  }
+  const double half = 0.5 * (1.0 - fr->mu_lo);
+  double acc[6] = {0.0, 0.0, 0.0, 0.0, 0.0, 0.0};
+  for (int i = 0; i < ae->n_mu; ++i) {
+    const double mu = fr->mu_lo + half * (ae->gx[i] + 1.0);
+    const double rho = sqrt(fmax(0.0, 1.0 - mu * mu));
+    for (int k = 0; k < 3; ++k) {
+      ra.b[k] = mu * fr->w[k];
+      ra.p[k] = rho * fr->e1[k];
+      ra.q[k] = rho * fr->e2[k];
+    }
+    ra.hmu = fr->gn * mu; /* g . m, exact */
+    double row[6];
+    pressure_row(&ra, ae->n_lambda, ae->cl, ae->sl, row);
+    const double wi = ae->gw[i] * half;
+    for (int k = 0; k < 6; ++k)
+      acc[k] += wi * row[k];
+  }
+  const double wl = 2.0 * M_PI / ae->n_lambda;
+  for (int k = 0; k < 3; ++k) {
+    F[k] = wl * acc[k] * ae->z[k];
+    M[k] = wl * acc[3 + k] * ae->kx[k];
+  }
+}
+
+/* Skin friction (optional, MODEL.md sec. 4): shear Cf (1/2) rho |V_t|^2 against
+ * V_t on the windward side; F and M per unit (-(1/2) rho Cf a b c). The
+ * windward indicator is evaluated at the nodes, so with spin this part
+ * converges only algebraically (default cf = 0). */
+static void friction_sums(const fz_aero *ae, const rule_frame *fr, const double V[3],
+                          const double om[3], double F[3], double M[3]) {
+  const double half = 0.5 * (1.0 - fr->mu_lo);
+  const double wl = 2.0 * M_PI / ae->n_lambda;
+  for (int k = 0; k < 3; ++k)
+    F[k] = M[k] = 0.0;
+  for (int i = 0; i < ae->n_mu; ++i) {
+    const double mu = fr->mu_lo + half * (ae->gx[i] + 1.0);
+    const double rho = sqrt(fmax(0.0, 1.0 - mu * mu));
+    const double wi = ae->gw[i] * half * wl;
+    for (int l = 0; l < ae->n_lambda; ++l) {
+      double m[3], s[3], x[3], y[3], Vp[3], t[3], dF[3], dM[3];
+      for (int k = 0; k < 3; ++k)
+        m[k] = mu * fr->w[k] + rho * (fr->e1[k] * ae->cl[l] + fr->e2[k] * ae->sl[l]);
+      double q2m = 0.0;
+      for (int k = 0; k < 3; ++k)
+        q2m += ae->p2[k] * m[k] * m[k];
+      const double q = sqrt(q2m);
+      for (int k = 0; k < 3; ++k) {
+        s[k] = ae->p[k] * m[k] / q;
+        x[k] = ae->d[k] * s[k];
+        y[k] = s[k] / ae->d[k];
+      }
+      fz_v3_cross(om, x, t);
+      for (int k = 0; k < 3; ++k)
+        Vp[k] = V[k] + t[k];
+      const double h = fz_v3_dot(y, Vp);
+      if (!(h > 0.0))
+        continue;
+      const double yn = fz_v3_norm(y);
+      const double vn = h / yn; /* n . V_p */
+      for (int k = 0; k < 3; ++k)
+        t[k] = Vp[k] - vn * y[k] / yn; /* V_t */
+      /* |V_t| V_t dA / (abc dOmega_m), dA = abc |y| dOmega_s, dOmega_s = det P / q^3 dOmega_m */
+      fz_v3_scale(t, wi * fz_v3_norm(t) * yn * ae->detp / (q2m * q), dF);
+      fz_v3_cross(x, dF, dM);
+      for (int k = 0; k < 3; ++k) {
+        F[k] += dF[k];
+        M[k] += dM[k];
+      }
+    }
+  }
+}
+
+void fz_aero_eval(const fz_aero *ae, const double V[3], const double omega[3], double rho,
+                  double sound, fz_aero_result *out) {
+  const fz_aero_model *model = &ae->model;
+  if (!fz_aero_begin(model, &ae->body, V, rho, sound, out))
+    return;
+  if (model->preset == FZ_AERO_POINT_MASS) {
+    fz_aero_point_mass(model, &ae->body, V, rho, out);
+    fz_aero_finish(V, rho, out);
+    return;
+  }
+  rule_frame fr;
+  make_frame(ae, V, omega, &fr);
+  double F[3], M[3];
+  pressure_sums(ae, &fr, F, M);
+  const double cp = -0.5 * rho * out->K * out->cpmax * ae->abc * ae->detp;
+  for (int k = 0; k < 3; ++k) {
+    out->F[k] = cp * F[k];
+    out->M[k] = cp * M[k];
+  }
+  if (model->cf > 0.0) {
+    friction_sums(ae, &fr, V, omega, F, M);
+    const double cfc = -0.5 * rho * model->cf * ae->abc;
+    for (int k = 0; k < 3; ++k) {
+      out->F[k] += cfc * F[k];
+      out->M[k] += cfc * M[k];
+    }
+  }
+  fz_aero_add_base_pressure(model, &ae->body, V, rho, out);
+  fz_aero_finish(V, rho, out);
+}
