@@ -331,10 +331,12 @@ typedef struct {
 
 /** Fill a record from a fragment and its flight. With fo->n_rings > 0 the
  *  rings must be those of fz_zone_flight_rings (FZ_EINPUT otherwise); with 0
- *  the record carries no target-flux data. fz_ring has no position, so the
- *  crossing azimuth is that of the point at the ring's distance from the
- *  launch point along the launch-to-end direction (paths are nearly straight
- *  in plan; wind drift moves it at most into a neighbouring sector). */
+ *  the record carries no target-flux data. With fo->ring_origin_set at the
+ *  zone centre (as fz_farm_run flies) the crossing azimuth is that of the
+ *  crossing point itself (fz_ring x, y). Otherwise the rings were measured from
+ *  the launch point, and the azimuth is that of the point at the ring's distance
+ *  from the launch point along the launch-to-end direction (paths are nearly
+ *  straight in plan; wind drift moves it at most into a neighbouring sector). */
 fz_status fz_zone_record_from_flight(const fz_zone_opts *zo, const fz_fragment *f,
                                      const fz_flight_result *res, const fz_flight_opts *fo,
                                      fz_zone_record *rec, fz_error *err);
@@ -419,6 +421,100 @@ double fz_profile_crossing(const double *r, const double *edges, const double *y
 /** Delete-one-group jackknife standard error of G replicates theta_minus[g]
  *  (the statistic with group g left out): sqrt((G-1)/G sum (theta_-g - mean)^2). */
 double fz_jackknife_se(const double *theta_minus, int G);
+
+/* ------------------------------------------------------------------ */
+/* The farm: every fragment of a munition flown into a zone            */
+/* ------------------------------------------------------------------ */
+
+/*
+ * fz_farm_run flies the sampler's fragments in a fixed order, segment by
+ * segment (inert segments skipped), index by index, and adds each flight to
+ * an fz_zone. Fragments go in blocks of `block`: the block's flights run on
+ * OpenMP threads (one fz_solver per thread, created once and reused), each
+ * into its slot of a per-block array; after the block one thread adds the
+ * slots to the zone in order and hands them to the record callback. The zone
+ * therefore sees the same records in the same order whatever the thread
+ * count: results are bit-identical for any number of threads.
+ *
+ * A flight the solver could not finish (FZ_ESOLVER: CVODE failed, or the step
+ * limit was hit) is added to the zone as failed (counted, not binned) and its
+ * reason tallied by CVODE flag name in fz_farm_stats; the run goes on. Any
+ * other error (bad input, out of memory) stops the run after the block in
+ * flight, with the fragment named in the message.
+ */
+
+/** How the farm flies. */
+typedef struct {
+  long samples;          /**< fragments per segment: the fz_frag_opts.samples the sampler
+                              was built with (checked against it). Default 0: must be set. */
+  int threads;           /**< OpenMP threads; 0 = omp_get_max_threads(). Default 0. */
+  long block;            /**< fragments per block. Default 1024. */
+  fz_aero_model aero;    /**< every fragment's aerodynamics (a new fz_aero per fragment:
+                              its body differs). Default the fragment preset. */
+  fz_atmosphere atm;     /**< Default fz_atmosphere_default. */
+  fz_flight_opts flight; /**< solver and ground settings; its rings and ring origin are
+                              replaced by the zone's (fz_zone_flight_rings, zone centre)
+                              and dt_out by 0. Default fz_flight_opts_default. */
+} fz_farm_opts;
+
+void fz_farm_opts_default(fz_farm_opts *o);
+
+/** One finished flight, as the record callback sees it. */
+typedef struct {
+  fz_fragment frag;    /**< as drawn (weight, mass, shape, launch direction and state) */
+  fz_end end;          /**< ground, t_max or failed */
+  double t;            /**< end time [s] */
+  double x, y, z;      /**< end position [m] */
+  double speed;        /**< [m/s] at the end */
+  double energy;       /**< translational kinetic energy at the end [J] */
+  double impact_angle; /**< angle of v below the horizontal at the end [rad] */
+  long steps;          /**< CVODE steps */
+  int cvode_flag;      /**< when failed */
+  char reason[160];    /**< when failed: "CV_FLAG_NAME: message" */
+} fz_farm_flight;
+
+/** Called for every flight in fragment order from one thread; non-zero aborts the run
+ *  (fz_farm_run then returns FZ_EIO with "stopped by the record callback"). */
+typedef int (*fz_farm_record_fn)(void *user, const fz_farm_flight *f);
+/** Called after every block from one thread: flights done of total, seconds since the
+ *  start; non-zero aborts the run (FZ_EIO). */
+typedef int (*fz_farm_progress_fn)(void *user, long done, long total, double elapsed_s);
+
+#define FZ_FARM_MAX_REASONS 16
+
+/** Failed flights of one kind. */
+typedef struct {
+  char name[32];   /**< CVODE flag name (e.g. "CV_TOO_MUCH_WORK"), or "other" */
+  long count;      /**< flights that failed so */
+  char first[160]; /**< the first such flight's reason, with its segment and index */
+} fz_farm_failure;
+
+/** What a run did. */
+typedef struct {
+  long flights;  /**< fragments flown */
+  long failed;   /**< of which failed (also in the zone's metrics) */
+  long tmax;     /**< still airborne at t_max */
+  int n_reasons; /**< kinds of failure (beyond FZ_FARM_MAX_REASONS - 1: "other") */
+  fz_farm_failure reasons[FZ_FARM_MAX_REASONS];
+  int threads;   /**< threads used */
+  double wall_s; /**< wall-clock time of the flights [s] */
+  double flights_per_s;
+  long steps; /**< CVODE steps over all flights */
+} fz_farm_stats;
+
+/** Number of fragments fz_farm_run flies: samples x the non-inert segments. */
+long fz_farm_fragments(const fz_sampler *s, long samples);
+
+/**
+ * Fly every fragment of s into zone (created with zo) and fill stats.
+ * record and progress may be NULL. The zone's centre should be the burst
+ * point below the munition (ring distances and azimuths are measured from
+ * it). FZ_EINPUT before any flight if a launch point lies below the ground
+ * plane (the munition is too low for its casing).
+ */
+fz_status fz_farm_run(const fz_sampler *s, const fz_zone_opts *zo, fz_zone *zone,
+                      const fz_farm_opts *o, fz_farm_record_fn record, fz_farm_progress_fn progress,
+                      void *user, fz_farm_stats *stats, fz_error *err);
 
 #ifdef __cplusplus
 }

@@ -43,5 +43,7 @@ char *fz_cli_join(int argc, char **argv);
 int fz_cmd_aero(int argc, char **argv);
 int fz_cmd_trajectory(int argc, char **argv, const char *command_line);
 int fz_cmd_sweep(int argc, char **argv, const char *command_line);
+int fz_cmd_hazard(int argc, char **argv, const char *command_line);
+int fz_cmd_report(int argc, char **argv);
 
 #endif

@@ -418,10 +418,29 @@ static char *dup_str(const char *s) {
   return d;
 }
 
+/* "segments.[2].x0" -> "segments.x0": the elements of a list of groups share the
+ * keys of their list, so the schema names them once. */
+static void schema_path(const char *path, char *buf, size_t size) {
+  size_t j = 0;
+  for (const char *p = path; *p && j + 1 < size;) {
+    if (p[0] == '.' && p[1] == '[') {
+      const char *q = strchr(p, ']');
+      if (q) {
+        p = q + 1;
+        continue;
+      }
+    }
+    buf[j++] = *p++;
+  }
+  buf[j] = '\0';
+}
+
 static const fz_cfg_key *find_key(const fz_config *c, const char *path) {
+  char norm[PATH_MAX_LEN * 2];
+  schema_path(path, norm, sizeof norm);
   for (int i = 0; i < c->n_schemas; i++)
     for (const fz_cfg_key *k = c->schemas[i]; k->path; k++)
-      if (strcmp(k->path, path) == 0)
+      if (strcmp(k->path, norm) == 0)
         return k;
   return NULL;
 }
@@ -459,7 +478,7 @@ static void list_names(const fz_config *c, const char *group, char *buf, size_t 
       size_t gl = group_len(k->path);
       char name[PATH_MAX_LEN];
       if (group) {
-        if (gl != strlen(group) || strncmp(k->path, group, gl) != 0)
+        if (gl != strlen(group) || strncmp(k->path, group, gl) != 0 || k->path[gl] != '.')
           continue;
         snprintf(name, sizeof name, "%s", k->path + gl + 1);
       } else {
@@ -558,6 +577,9 @@ static void expect_phrase(const fz_cfg_key *k, char *buf, size_t size) {
     break;
   case FZ_CFG_ANY_LIST:
     snprintf(buf, size, "a list of values like [1.0, 2.0]");
+    break;
+  case FZ_CFG_GROUP_LIST:
+    snprintf(buf, size, "a list of %d to %d groups like ( { ... }, { ... } )", k->n_min, k->n_max);
     break;
   }
 }
@@ -663,6 +685,8 @@ static fz_status check_setting(const fz_config *c, const fz_cfg_key *k, const co
     }
     return FZ_OK;
   }
+  case FZ_CFG_GROUP_LIST:
+    break; /* checked by check_group_list */
   case FZ_CFG_VEC:
   case FZ_CFG_IVEC:
   case FZ_CFG_ANY_LIST: {
@@ -705,6 +729,76 @@ static fz_status check_setting(const fz_config *c, const fz_cfg_key *k, const co
   return fz_error_set(err, FZ_EINTERNAL, "%s: schema type of %s unknown", where, k->path);
 }
 
+/* The schema entry of a list of groups named name, or NULL. */
+static const fz_cfg_key *group_list_key(const fz_config *c, const char *name) {
+  const fz_cfg_key *k = find_key(c, name);
+  return k && k->type == FZ_CFG_GROUP_LIST ? k : NULL;
+}
+
+/* A list of groups (segments = ( { ... }, ... );): every element is checked
+ * against the keys "list.key" of the schema, and messages name the element
+ * as "list.[i].key", which is also how --set and the accessors address it. */
+static fz_status check_group_list(const fz_config *c, const fz_cfg_key *lk,
+                                  const config_setting_t *l, fz_error *err) {
+  char where[512], allowed[1024], expect[128];
+  where_setting(c, lk->path, l, where, sizeof where);
+  expect_phrase(lk, expect, sizeof expect);
+  if (config_setting_type(l) != CONFIG_TYPE_LIST)
+    return fz_error_set(err, FZ_EINPUT, "%s: %s: must be %s, not %s", where, lk->path, expect,
+                        type_phrase(l));
+  int n = config_setting_length(l);
+  if (n < lk->n_min || n > lk->n_max)
+    return fz_error_set(err, FZ_EINPUT, "%s: %s has %d element%s: must be %s", where, lk->path, n,
+                        n == 1 ? "" : "s", expect);
+  for (int i = 0; i < n; i++) {
+    const config_setting_t *e = config_setting_get_elem(l, (unsigned)i);
+    char epath[PATH_MAX_LEN * 2];
+    snprintf(epath, sizeof epath, "%s.[%d]", lk->path, i);
+    where_setting(c, epath, e, where, sizeof where);
+    if (config_setting_type(e) != CONFIG_TYPE_GROUP)
+      return fz_error_set(err, FZ_EINPUT, "%s: %s: must be a group { ... }, not %s", where, epath,
+                          type_phrase(e));
+    int nk = config_setting_length(e);
+    for (int j = 0; j < nk; j++) {
+      const config_setting_t *s = config_setting_get_elem(e, (unsigned)j);
+      char path[PATH_MAX_LEN * 3];
+      snprintf(path, sizeof path, "%s.%s", epath, config_setting_name(s));
+      const fz_cfg_key *k = find_key(c, path);
+      if (!k || k->type == FZ_CFG_GROUP_LIST) {
+        where_setting(c, path, s, where, sizeof where);
+        list_names(c, lk->path, allowed, sizeof allowed);
+        return fz_error_set(err, FZ_EINPUT, "%s: unknown key '%s' (allowed in %s: %s)", where, path,
+                            lk->path, allowed);
+      }
+      fz_cfg_key named = *k; /* messages name the element: segments.[2].t_wall */
+      named.path = path;
+      fz_status st = check_setting(c, &named, s, err);
+      if (st != FZ_OK)
+        return st;
+      if (k->exclusive) {
+        const char *other = k->exclusive + group_len(k->exclusive) + 1;
+        if (config_setting_get_member(e, other) && strcmp(config_setting_name(s), other) < 0) {
+          where_setting(c, path, s, where, sizeof where);
+          return fz_error_set(err, FZ_EINPUT, "%s: %s and %s.%s are exclusive: give one of them",
+                              where, path, epath, other);
+        }
+      }
+    }
+    for (int si = 0; si < c->n_schemas; si++)
+      for (const fz_cfg_key *k = c->schemas[si]; k->path; k++) {
+        size_t gl = group_len(k->path);
+        if (!(k->flags & FZ_CFG_REQUIRED) || k->path[gl] != '.' || gl != strlen(lk->path) ||
+            strncmp(k->path, lk->path, gl) != 0 || config_setting_get_member(e, k->path + gl + 1))
+          continue;
+        expect_phrase(k, expect, sizeof expect);
+        return fz_error_set(err, FZ_EINPUT, "%s: %s.%s is required: %s%s%s%s", where, epath,
+                            k->path + gl + 1, expect, *k->unit ? " (" : "", k->unit,
+                            *k->unit ? ")" : "");
+      }
+  }
+  return FZ_OK;
+}
+
 /* The whole tree: groups, keys, then required and exclusive keys. */
 static fz_status check_tree(const fz_config *c, fz_error *err) {
   const config_setting_t *root = config_root_setting(&c->lc);
@@ -718,6 +812,13 @@ static fz_status check_tree(const fz_config *c, fz_error *err) {
       list_names(c, NULL, allowed, sizeof allowed);
       return fz_error_set(err, FZ_EINPUT, "%s: unknown group '%s' (allowed groups: %s)", where,
                           gname, allowed);
+    }
+    const fz_cfg_key *lk = group_list_key(c, gname);
+    if (lk) {
+      fz_status st = check_group_list(c, lk, g, err);
+      if (st != FZ_OK)
+        return st;
+      continue;
     }
     if (config_setting_type(g) != CONFIG_TYPE_GROUP)
       return fz_error_set(err, FZ_EINPUT, "%s: %s: must be a group %s { ... }, not %s", where,
@@ -741,10 +842,13 @@ static fz_status check_tree(const fz_config *c, fz_error *err) {
   }
   for (int i = 0; i < c->n_schemas; i++)
     for (const fz_cfg_key *k = c->schemas[i]; k->path; k++) {
+      char group[PATH_MAX_LEN];
+      snprintf(group, sizeof group, "%.*s", (int)group_len(k->path), k->path);
+      if (k->type != FZ_CFG_GROUP_LIST && group_list_key(c, group))
+        continue; /* keys of list elements: checked per element above */
       const config_setting_t *s = config_lookup(&c->lc, k->path);
       if (!s && (k->flags & FZ_CFG_REQUIRED)) {
-        char group[PATH_MAX_LEN], expect[96];
-        snprintf(group, sizeof group, "%.*s", (int)group_len(k->path), k->path);
+        char expect[128];
         fz_config_where(c, group, where, sizeof where);
         expect_phrase(k, expect, sizeof expect);
         return fz_error_set(err, FZ_EINPUT, "%s: %s is required: %s%s%s%s", where, k->path, expect,
@@ -889,6 +993,15 @@ static fz_status apply_override(fz_config *c, const fz_override *ov, fz_error *e
     return fz_error_set(err, FZ_EINPUT, "%s: unknown key '%s' (allowed in %s: %s)", origin,
                         ov->path, group, allowed);
   }
+  if (k->type == FZ_CFG_GROUP_LIST)
+    return fz_error_set(err, FZ_EINPUT,
+                        "%s: %s is a list of groups: set one key of one element, e.g. "
+                        "--set %s.[0].KEY=VALUE",
+                        origin, ov->path, ov->path);
+  const int in_list = group_list_key(c, group) != NULL;
+  if (in_list && strncmp(ov->path + gl, ".[", 2) != 0)
+    return fz_error_set(err, FZ_EINPUT, "%s: %s: name the element of the list %s, e.g. %s.[0].%s",
+                        origin, ov->path, group, group, ov->path + gl + 1);
   config_t tmp;
   config_init(&tmp);
   const config_setting_t *v = parse_value(&tmp, ov->value);
@@ -897,14 +1010,31 @@ static fz_status apply_override(fz_config *c, const fz_override *ov, fz_error *e
     return fz_error_set(err, FZ_EINPUT, "%s: cannot read the value '%s'", origin, ov->value);
   }
   config_setting_t *root = config_root_setting(&c->lc);
-  config_setting_t *g = config_setting_get_member(root, group);
-  if (!g)
-    g = config_setting_add(root, group, CONFIG_TYPE_GROUP);
-  if (!g || config_setting_type(g) != CONFIG_TYPE_GROUP) {
-    config_destroy(&tmp);
-    return fz_error_set(err, FZ_EINPUT, "%s: %s in the config file is not a group", origin, group);
+  config_setting_t *g;
+  const char *key;
+  if (in_list) {
+    /* "segments.[1].t_wall": the element must exist (a list is not grown by --set) */
+    const char *last = strrchr(ov->path, '.');
+    char parent[PATH_MAX_LEN];
+    snprintf(parent, sizeof parent, "%.*s", (int)(last - ov->path), ov->path);
+    g = config_lookup(&c->lc, parent);
+    key = last + 1;
+    if (!g || config_setting_type(g) != CONFIG_TYPE_GROUP) {
+      config_destroy(&tmp);
+      return fz_error_set(err, FZ_EINPUT, "%s: the config has no element %s (%s has %d)", origin,
+                          parent, group, fz_config_list_length(c, group));
+    }
+  } else {
+    g = config_setting_get_member(root, group);
+    if (!g)
+      g = config_setting_add(root, group, CONFIG_TYPE_GROUP);
+    if (!g || config_setting_type(g) != CONFIG_TYPE_GROUP) {
+      config_destroy(&tmp);
+      return fz_error_set(err, FZ_EINPUT, "%s: %s in the config file is not a group", origin,
+                          group);
+    }
+    key = ov->path + gl + 1;
   }
-  const char *key = ov->path + gl + 1;
   if (config_setting_get_member(g, key))
     config_setting_remove(g, key);
   /* setting one of an exclusive pair replaces the other, so that
@@ -1263,6 +1393,15 @@ static fz_status lib_error(const fz_config *c, fz_error *err, const fz_error *le
   return fz_error_set(err, FZ_EINPUT, "%s: %s", where, lerr->msg);
 }
 
+void fz_config_resolve_file(const fz_config *c, const char *path, const char *name, char *buf,
+                            size_t size) {
+  /* a file's relative path is relative to the file; a --set one to the shell */
+  if (name[0] == '/' || origin_of(c, path))
+    snprintf(buf, size, "%s", name);
+  else
+    snprintf(buf, size, "%s/%s", c->dir, name);
+}
+
 static double deg(double x) {
   return x * (3.14159265358979323846 / 180.0);
 }
@@ -1332,7 +1471,7 @@ static fz_status build_state(const fz_config *c, fz_state *s, fz_error *err) {
   return FZ_OK;
 }
 
-static fz_status build_atm(const fz_config *c, fz_atmosphere *a, fz_error *err) {
+fz_status fz_config_build_atmosphere(const fz_config *c, fz_atmosphere *a, fz_error *err) {
   const char *s;
   fz_atmosphere_default(a);
   if (fz_config_get_string(c, "environment.atmosphere", &s))
@@ -1384,11 +1523,7 @@ static fz_status build_aero(const fz_config *c, fz_aero_model *m, fz_error *err)
   }
   if (fz_config_has(c, "aero.cd_table") && fz_config_get_string(c, "aero.cd_table", &s)) {
     char file[4096];
-    /* a file's relative path is relative to the file; a --set one to the shell */
-    if (s[0] == '/' || origin_of(c, "aero.cd_table"))
-      snprintf(file, sizeof file, "%s", s);
-    else
-      snprintf(file, sizeof file, "%s/%s", c->dir, s);
+    fz_config_resolve_file(c, "aero.cd_table", s, file, sizeof file);
     if (fz_cd_table_read(file, &m->table, &lerr) != FZ_OK) {
       const char *keys[] = {"aero.cd_table", NULL};
       return lib_error(c, err, &lerr, keys);
@@ -1401,7 +1536,7 @@ static fz_status build_aero(const fz_config *c, fz_aero_model *m, fz_error *err)
   return FZ_OK;
 }
 
-static fz_status build_opts(const fz_config *c, fz_flight_opts *o, fz_error *err) {
+fz_status fz_config_build_flight_opts(const fz_config *c, fz_flight_opts *o, fz_error *err) {
   long l;
   fz_flight_opts_default(o);
   set_if(c, "environment.g0", &o->g0);
@@ -1463,9 +1598,11 @@ fz_status fz_run_config_build(const fz_config *c, fz_run_config *rc, fz_error *e
   fz_status st;
   memset(rc, 0, sizeof *rc);
   if ((st = build_body(c, &rc->body, err)) != FZ_OK ||
-      (st = build_state(c, &rc->s0, err)) != FZ_OK || (st = build_atm(c, &rc->atm, err)) != FZ_OK ||
+      (st = build_state(c, &rc->s0, err)) != FZ_OK ||
+      (st = fz_config_build_atmosphere(c, &rc->atm, err)) != FZ_OK ||
       (st = build_aero(c, &rc->aero, err)) != FZ_OK ||
-      (st = build_opts(c, &rc->opts, err)) != FZ_OK || (st = build_sweep(c, rc, err)) != FZ_OK) {
+      (st = fz_config_build_flight_opts(c, &rc->opts, err)) != FZ_OK ||
+      (st = build_sweep(c, rc, err)) != FZ_OK) {
     fz_run_config_free(rc);
     return st;
   }

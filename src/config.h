@@ -30,13 +30,19 @@
 /* ------------------------------------------------------------------ */
 
 typedef enum {
-  FZ_CFG_REAL,    /**< a number */
-  FZ_CFG_INT,     /**< an integer-valued number */
-  FZ_CFG_BOOL,    /**< true or false */
-  FZ_CFG_STRING,  /**< a string; `choices` lists the allowed values ("a|b|c") or NULL (free) */
-  FZ_CFG_VEC,     /**< an array or list of n_min..n_max numbers */
-  FZ_CFG_IVEC,    /**< the same, integer-valued */
-  FZ_CFG_ANY_LIST /**< a list or array of values of any type (sweep.values) */
+  FZ_CFG_REAL,     /**< a number */
+  FZ_CFG_INT,      /**< an integer-valued number */
+  FZ_CFG_BOOL,     /**< true or false */
+  FZ_CFG_STRING,   /**< a string; `choices` lists the allowed values ("a|b|c") or NULL (free) */
+  FZ_CFG_VEC,      /**< an array or list of n_min..n_max numbers */
+  FZ_CFG_IVEC,     /**< the same, integer-valued */
+  FZ_CFG_ANY_LIST, /**< a list or array of values of any type (sweep.values) */
+  /** A list of groups, `name = ( { ... }, { ... } );` with n_min..n_max elements
+   *  (hazard's segments). The entry's path is the bare name ("segments"); the keys
+   *  of its elements are the entries "name.key". An element's key is addressed as
+   *  "name.[i].key" by the accessors, fz_config_where and --set, and named so in
+   *  messages. */
+  FZ_CFG_GROUP_LIST
 } fz_cfg_type;
 
 /** Flags of a schema key. */
@@ -65,6 +71,10 @@ typedef struct {
 
 /** The schema of the trajectory and sweep commands, terminated by an entry with path NULL. */
 extern const fz_cfg_key fz_cfg_schema_flight[];
+/** The hazard command's own groups (munition, explosive, segments, fragments,
+ *  simulation, zone), defined in cmd_hazard.c; the command adds the flight
+ *  schema's environment and solver groups to it. */
+extern const fz_cfg_key fz_cfg_schema_hazard[];
 
 /* ------------------------------------------------------------------ */
 /* Loading                                                             */
@@ -142,6 +152,16 @@ typedef struct {
   char (*sweep_values)[FZ_SWEEP_VALUE_MAX]; /**< each value as override text; malloc'd */
   int save_series;
 } fz_run_config;
+
+/** The atmosphere of the environment group (defaults for absent keys), checked. */
+fz_status fz_config_build_atmosphere(const fz_config *cfg, fz_atmosphere *atm, fz_error *err);
+/** Flight options from environment.g0/z_ground, the solver group and, when the schema
+ *  has them, output.dt and output.rings; checked. */
+fz_status fz_config_build_flight_opts(const fz_config *cfg, fz_flight_opts *o, fz_error *err);
+/** The file named by the string key path: relative names are taken from the config
+ *  file's directory, or from the working directory when the key came from --set. */
+void fz_config_resolve_file(const fz_config *cfg, const char *path, const char *name, char *buf,
+                            size_t size);
 
 /** Build the physics structs; library checks are reported with the config's file and line. */
 fz_status fz_run_config_build(const fz_config *cfg, fz_run_config *out, fz_error *err);

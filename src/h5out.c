@@ -99,6 +99,14 @@ fz_status fz_h5_ivec(hid_t loc, const char *name, const int *data, size_t n, con
   return describe(loc, name, units, description, err);
 }
 
+fz_status fz_h5_imatrix(hid_t loc, const char *name, const int *data, size_t rows, size_t cols,
+                        const char *units, const char *description, fz_error *err) {
+  hsize_t dims[2] = {rows, cols};
+  if (H5LTmake_dataset_int(loc, name, 2, dims, data) < 0)
+    return fz_error_set(err, FZ_EIO, "HDF5: cannot write dataset %s", name);
+  return describe(loc, name, units, description, err);
+}
+
 fz_status fz_h5_scalar(hid_t loc, const char *name, double value, const char *units,
                        const char *description, fz_error *err) {
   if (H5LTmake_dataset_double(loc, name, 0, NULL, &value) < 0)
@@ -144,6 +152,13 @@ fz_status fz_h5_attr_string(hid_t loc, const char *obj, const char *name, const 
 fz_status fz_h5_attr_double(hid_t loc, const char *obj, const char *name, double value,
                             fz_error *err) {
   if (H5LTset_attribute_double(loc, obj, name, &value, 1) < 0)
+    return fz_error_set(err, FZ_EIO, "HDF5: cannot write attribute %s of %s", name, obj);
+  return FZ_OK;
+}
+
+fz_status fz_h5_attr_long(hid_t loc, const char *obj, const char *name, long long value,
+                          fz_error *err) {
+  if (H5LTset_attribute_long_long(loc, obj, name, &value, 1) < 0)
     return fz_error_set(err, FZ_EIO, "HDF5: cannot write attribute %s of %s", name, obj);
   return FZ_OK;
 }

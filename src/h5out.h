@@ -43,6 +43,9 @@ fz_status fz_h5_matrix(hid_t loc, const char *name, const double *data, size_t r
 /** 1-D int dataset. */
 fz_status fz_h5_ivec(hid_t loc, const char *name, const int *data, size_t n, const char *units,
                      const char *description, fz_error *err);
+/** 2-D int dataset rows x cols (row-major). */
+fz_status fz_h5_imatrix(hid_t loc, const char *name, const int *data, size_t rows, size_t cols,
+                        const char *units, const char *description, fz_error *err);
 /** Scalar double dataset. */
 fz_status fz_h5_scalar(hid_t loc, const char *name, double value, const char *units,
                        const char *description, fz_error *err);
@@ -59,6 +62,10 @@ fz_status fz_h5_attr_string(hid_t loc, const char *obj, const char *name, const 
 /** Double attribute. */
 fz_status fz_h5_attr_double(hid_t loc, const char *obj, const char *name, double value,
                             fz_error *err);
+
+/** 64-bit integer attribute. */
+fz_status fz_h5_attr_long(hid_t loc, const char *obj, const char *name, long long value,
+                          fz_error *err);
 
 /** The root attributes every fragzone file has: fragzone_version, config, created, command. */
 fz_status fz_h5_root_attrs(fz_h5_file *f, const char *config_text, const char *command,

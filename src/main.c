@@ -35,19 +35,22 @@ int main(int argc, char **argv) {
   }
   if (strcmp(cmd, "aero") == 0)
     return fz_cmd_aero(argc - 1, argv + 1);
-  if (strcmp(cmd, "trajectory") == 0 || strcmp(cmd, "sweep") == 0) {
+  if (strcmp(cmd, "report") == 0)
+    return fz_cmd_report(argc - 1, argv + 1);
+  if (strcmp(cmd, "trajectory") == 0 || strcmp(cmd, "sweep") == 0 || strcmp(cmd, "hazard") == 0) {
     char *line = fz_cli_join(argc, argv);
     if (!line) {
       fputs("fragzone: out of memory\n", stderr);
       return FZ_EXIT_RUNTIME;
     }
-    int rc = cmd[0] == 't' ? fz_cmd_trajectory(argc - 1, argv + 1, line)
-                           : fz_cmd_sweep(argc - 1, argv + 1, line);
+    int rc = cmd[0] == 't'   ? fz_cmd_trajectory(argc - 1, argv + 1, line)
+             : cmd[0] == 's' ? fz_cmd_sweep(argc - 1, argv + 1, line)
+                             : fz_cmd_hazard(argc - 1, argv + 1, line);
     free(line);
     return rc;
   }
   fprintf(stderr,
-          "fragzone: unknown command '%s' (commands: trajectory, sweep, aero; see "
+          "fragzone: unknown command '%s' (commands: trajectory, sweep, hazard, report, aero; see "
           "'fragzone --help')\n",
           cmd);
   return FZ_EXIT_USAGE;

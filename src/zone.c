@@ -165,6 +165,10 @@ fz_status fz_zone_record_from_flight(const fz_zone_opts *zo, const fz_fragment *
       n = 1;
     }
   }
+  /* rings about the zone centre carry their crossing points: the azimuth is exact
+   * (wind drift and curved paths included); otherwise fall back to the straight path */
+  const int exact = fo->ring_origin_set && fabs(fo->ring_origin[0] - zo->centre[0]) <= 1e-9 &&
+                    fabs(fo->ring_origin[1] - zo->centre[1]) <= 1e-9;
   for (int j = 0; j < zo->n_r; j++) {
     const fz_ring *g = &res->rings[j];
     fz_zone_crossing *c = &rec->ring[j];
@@ -173,6 +177,10 @@ fz_status fz_zone_record_from_flight(const fz_zone_opts *zo, const fz_fragment *
       continue;
     c->h = g->z - fo->z_ground;
     c->ke = g->ke;
+    if (exact) {
+      c->phi = atan2(g->y - zo->centre[1], g->x - zo->centre[0]);
+      continue;
+    }
     const double px = f->s0.r[0] + g->radius * d[0] / n - zo->centre[0];
     const double py = f->s0.r[1] + g->radius * d[1] / n - zo->centre[1];
     c->phi = atan2(py, px);

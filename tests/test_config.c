@@ -7,6 +7,7 @@
 #include <criterion/criterion.h>
 
 #include "config.h"
+#include "fz_hazard.h"
 
 #include <math.h>
 #include <stdio.h>
@@ -64,6 +65,51 @@ Test(config, every_schema_key_is_documented_in_docs_config_md) {
     char pat[128];
     snprintf(pat, sizeof pat, "| `%s` |", k->path);
     cr_expect_not_null(strstr(doc, pat), "docs/config.md has no row for %s", k->path);
+  }
+  /* the hazard command's own groups (it shares environment and solver with the above) */
+  for (const fz_cfg_key *k = fz_cfg_schema_hazard; k->path; k++) {
+    char pat[128];
+    snprintf(pat, sizeof pat, "| `%s` |", k->path);
+    cr_expect_not_null(strstr(doc, pat), "docs/config.md has no row for %s", k->path);
+  }
+}
+
+Test(config, hazard_schema_defaults_equal_the_library_defaults) {
+  fz_zone_opts z;
+  fz_frag_opts f;
+  fz_zone_opts_default(&z);
+  fz_frag_opts_default(&f);
+  const struct {
+    const char *path;
+    double lib;
+  } pairs[] = {
+      {"zone.half_extent", z.half_extent},
+      {"zone.cell", z.cell},
+      {"zone.dr", z.dr},
+      {"zone.n_r", z.n_r},
+      {"zone.n_phi", z.n_phi},
+      {"zone.e_crit", z.e_crit},
+      {"zone.density_crit", z.density_crit},
+      {"zone.h_target", z.h_target},
+      {"zone.a_target", z.a_target},
+      {"zone.a_top", z.a_top},
+      {"zone.p_lethal", z.p_lethal},
+      {"zone.groups", z.groups},
+      {"fragments.strata", f.strata},
+      {"simulation.samples", (double)f.samples},
+      {"fragments.rho_fragment", f.rho_fragment},
+      {"fragments.v0_sigma", f.v0_sigma},
+      /* unit-suffixed keys: the library's SI value in the key's unit */
+      {"fragments.k_ballistic_g_cm3", f.k_ballistic / 1000.0},
+      {"fragments.omega_max_rev_s", f.omega_max / (2.0 * M_PI)},
+  };
+  for (size_t i = 0; i < sizeof pairs / sizeof pairs[0]; i++) {
+    const fz_cfg_key *k = fz_cfg_schema_hazard;
+    while (k->path && strcmp(k->path, pairs[i].path) != 0)
+      k++;
+    cr_assert_not_null(k->path, "%s not in the hazard schema", pairs[i].path);
+    cr_expect(k->n_def == 1 && fabs(k->def[0] - pairs[i].lib) <= 1e-12 * fabs(pairs[i].lib),
+              "%s: schema default %g, library %g", pairs[i].path, k->def[0], pairs[i].lib);
   }
 }
 

@@ -1,0 +1,1878 @@
+/*
+ * cmd_hazard.c -- `fragzone hazard` and `fragzone report`: the Monte Carlo
+ * danger-zone estimate of a whole munition (MODEL.md sec. 7-8) from a scenario
+ * file to one HDF5 file, and the metrics of such a file as text or JSON.
+ *
+ * hazard, in order: arguments (and the output directory) -> config against the
+ * hazard schema (+ the flight schema's environment and solver groups) ->
+ * munition, explosive, segments with their mass tables, sampling, zone and
+ * farm settings, each library check reported with the file, line and key ->
+ * sampler and zone -> the farm (src/hazard.c) with a progress line on a
+ * terminal -> HDF5, written to a temporary and renamed. Bad input exits 2
+ * before any flight and writes nothing.
+ *
+ * File layout (scripts/plot_zone.py reads it; keep the names):
+ *   /                 attributes fragzone_version, config, created, command, seed,
+ *                     samples, threads, wall_s, flights_per_s
+ *   /grids/cartesian  x_edges, y_edges, density_all, density_hazard (+ _se), ke_mean,
+ *                     ke_max, samples  (2-D: ny x nx)
+ *   /grids/polar      r_edges, phi_edges, density_all, density_hazard (+ _se),
+ *                     flux_target_all, flux_target_hazard, p_hit  (2-D: n_r x n_phi)
+ *   /profiles         r, r_edges, density_all(_se), density_hazard(_se),
+ *                     flux_target_all(_se), flux_target_hazard(_se), p_hit(_se)
+ *   /metrics          one scalar dataset per metric, attributes se (NaN: none) and,
+ *                     for distances, beyond_grid; failure_reasons, failure_counts
+ *   /segments         one row per segment (parallel 1-D datasets)
+ *   /fragments        one row per flight (simulation.fragments_table or --fragments)
+ */
+#include "cli.h"
+#include "config.h"
+#include "fz_hazard.h"
+#include "h5out.h"
+
+#include <errno.h>
+#include <math.h>
+#include <stdint.h>
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
+
+#define MAX_OVERRIDES 256
+static const double deg2rad = 0.017453292519943295769;
+static const double rad2deg = 57.295779513082320876798;
+
+/* ------------------------------------------------------------------ */
+/* The schema of the hazard groups                                     */
+/* ------------------------------------------------------------------ */
+
+#define NONE (HUGE_VAL)
+#define REAL1(d) .type = FZ_CFG_REAL, .n_def = 1, .def = {d}
+#define INT1(d) .type = FZ_CFG_INT, .n_def = 1, .def = {d}
+#define VEC2 .type = FZ_CFG_VEC, .n_min = 2, .n_max = 2
+
+const fz_cfg_key fz_cfg_schema_hazard[] = {
+    /* munition: MODEL.md sec. 7, the burst */
+    {.path = "munition.burst",
+     .type = FZ_CFG_VEC,
+     .n_min = 3,
+     .n_max = 3,
+     .lo = -1e6,
+     .hi = 1e6,
+     .flags = FZ_CFG_REQUIRED,
+     .unit = "m",
+     .doc = "Burst point x, y, height z: the axial origin of the segments and the centre of the "
+            "zone (the ground point below it)."},
+    {.path = "munition.elevation_deg",
+     REAL1(0.0),
+     .lo = -90,
+     .hi = 90,
+     .unit = "degrees",
+     .doc = "Angle of the munition axis (base to nose) above the horizontal."},
+    {.path = "munition.azimuth_deg",
+     REAL1(0.0),
+     .lo = -360,
+     .hi = 360,
+     .unit = "degrees",
+     .doc = "Azimuth of the axis from +x toward +y."},
+    {.path = "munition.velocity",
+     .type = FZ_CFG_VEC,
+     .n_min = 3,
+     .n_max = 3,
+     .n_def = 3,
+     .def = {0, 0, 0},
+     .lo = -5000,
+     .hi = 5000,
+     .unit = "m/s",
+     .doc = "The munition's own velocity at the burst, added to every fragment's."},
+    {.path = "munition.initiation",
+     .type = FZ_CFG_STRING,
+     .n_def = 1,
+     .def_str = "nose",
+     .unit = "",
+     .choices = "nose|base",
+     .doc = "Fuze end: the detonation runs from there, and the Taylor angle tilts the fragments "
+            "along its travel."},
+    /* explosive: data/explosives.csv or explicit */
+    {.path = "explosive.name",
+     .type = FZ_CFG_STRING,
+     .n_def = 1,
+     .def_str = "TNT",
+     .unit = "",
+     .doc = "A name of data/explosives.csv (TNT, CompB, RDX, HMX, PETN, Tritonal, C4, Octol, "
+            "Tetryl, H6; case-insensitive); the keys below override its values. Without a name, "
+            "gurney, detonation and density must all be given."},
+    {.path = "explosive.gurney",
+     .type = FZ_CFG_REAL,
+     .lo = 0,
+     .hi = 10000,
+     .flags = FZ_CFG_LO_OPEN,
+     .def_str = "from name",
+     .unit = "m/s",
+     .doc = "Gurney constant sqrt(2E)."},
+    {.path = "explosive.detonation",
+     .type = FZ_CFG_REAL,
+     .lo = 0,
+     .hi = 20000,
+     .flags = FZ_CFG_LO_OPEN,
+     .def_str = "from name",
+     .unit = "m/s",
+     .doc = "Detonation velocity D (Taylor angle sin(delta) = V0 / 2D)."},
+    {.path = "explosive.density",
+     .type = FZ_CFG_REAL,
+     .lo = 0,
+     .hi = 5000,
+     .flags = FZ_CFG_LO_OPEN,
+     .def_str = "from name",
+     .unit = "kg/m^3",
+     .doc = "Loading density (charge mass of a segment from its inner volume)."},
+    {.path = "explosive.mott_b",
+     .type = FZ_CFG_REAL,
+     .lo = 0,
+     .hi = 100,
+     .def_str = "from name (0 without)",
+     .unit = "kg^1/2 m^-7/6",
+     .doc = "Mott constant B: mu^1/2 = B t^5/6 d^1/3 (1 + t/d); 0 = none (segments then need "
+            "mott_mu, mott_b or a mass_table)."},
+    /* segments: a list of frustum shells */
+    {.path = "segments",
+     .type = FZ_CFG_GROUP_LIST,
+     .n_min = 1,
+     .n_max = FZ_MAX_SEGMENTS,
+     .flags = FZ_CFG_REQUIRED,
+     .def_str = "required",
+     .unit = "",
+     .doc = "The casing as axial segments, segments = ( { ... }, { ... } ); each a frustum shell "
+            "with the keys segments.* below."},
+    {.path = "segments.x0",
+     .type = FZ_CFG_REAL,
+     .lo = -100,
+     .hi = 100,
+     .def_str = "required (or x0_mm)",
+     .unit = "m",
+     .exclusive = "segments.x0_mm",
+     .doc = "Axial start of the segment, along the axis (base to nose) from the burst point."},
+    {.path = "segments.x0_mm",
+     .type = FZ_CFG_REAL,
+     .lo = -1e5,
+     .hi = 1e5,
+     .def_str = "required (or x0)",
+     .unit = "mm",
+     .exclusive = "segments.x0",
+     .doc = "x0 in millimetres."},
+    {.path = "segments.x1",
+     .type = FZ_CFG_REAL,
+     .lo = -100,
+     .hi = 100,
+     .def_str = "required (or x1_mm)",
+     .unit = "m",
+     .exclusive = "segments.x1_mm",
+     .doc = "Axial end of the segment (> x0)."},
+    {.path = "segments.x1_mm",
+     .type = FZ_CFG_REAL,
+     .lo = -1e5,
+     .hi = 1e5,
+     .def_str = "required (or x1)",
+     .unit = "mm",
+     .exclusive = "segments.x1",
+     .doc = "x1 in millimetres."},
+    {.path = "segments.d_out",
+     VEC2,
+     .lo = 0,
+     .hi = 10,
+     .flags = FZ_CFG_LO_OPEN,
+     .def_str = "required (or d_out_mm)",
+     .unit = "m",
+     .exclusive = "segments.d_out_mm",
+     .doc = "Outer diameters at x0 and x1 (a cone between them; its slope tilts the ejection)."},
+    {.path = "segments.d_out_mm",
+     VEC2,
+     .lo = 0,
+     .hi = 1e4,
+     .flags = FZ_CFG_LO_OPEN,
+     .def_str = "required (or d_out)",
+     .unit = "mm",
+     .exclusive = "segments.d_out",
+     .doc = "d_out in millimetres."},
+    {.path = "segments.t_wall",
+     .type = FZ_CFG_REAL,
+     .lo = 0,
+     .hi = 5,
+     .flags = FZ_CFG_LO_OPEN,
+     .def_str = "give t_wall or d_in",
+     .unit = "m",
+     .exclusive = "segments.t_wall_mm",
+     .doc = "Radial wall thickness: inner diameters d_out - 2 t_wall."},
+    {.path = "segments.t_wall_mm",
+     .type = FZ_CFG_REAL,
+     .lo = 0,
+     .hi = 5000,
+     .flags = FZ_CFG_LO_OPEN,
+     .def_str = "give t_wall or d_in",
+     .unit = "mm",
+     .exclusive = "segments.t_wall",
+     .doc = "t_wall in millimetres."},
+    {.path = "segments.d_in",
+     VEC2,
+     .lo = 0,
+     .hi = 10,
+     .def_str = "give t_wall or d_in",
+     .unit = "m",
+     .exclusive = "segments.d_in_mm",
+     .doc = "Inner diameters at x0 and x1 (each < d_out; 0 = solid there)."},
+    {.path = "segments.d_in_mm",
+     VEC2,
+     .lo = 0,
+     .hi = 1e4,
+     .def_str = "give t_wall or d_in",
+     .unit = "mm",
+     .exclusive = "segments.d_in",
+     .doc = "d_in in millimetres."},
+    {.path = "segments.rho_casing",
+     REAL1(7850.0),
+     .lo = 0,
+     .hi = 25000,
+     .flags = FZ_CFG_LO_OPEN,
+     .unit = "kg/m^3",
+     .doc = "Casing material density (7850 = steel)."},
+    {.path = "segments.fill",
+     .type = FZ_CFG_STRING,
+     .n_def = 1,
+     .def_str = "volume",
+     .unit = "",
+     .choices = "volume|none",
+     .exclusive = "segments.fill_mass",
+     .doc = "Explosive fill: the inner volume times explosive.density, or none (an inert "
+            "segment such as a solid base or a fuze: no fragments)."},
+    {.path = "segments.fill_mass",
+     .type = FZ_CFG_REAL,
+     .lo = 0,
+     .hi = 1e5,
+     .flags = FZ_CFG_LO_OPEN,
+     .def_str = "from the volume",
+     .unit = "kg",
+     .exclusive = "segments.fill",
+     .doc = "Explosive mass of the segment, instead of the inner volume's."},
+    {.path = "segments.mott_mu",
+     .type = FZ_CFG_REAL,
+     .lo = 0,
+     .hi = 100,
+     .flags = FZ_CFG_LO_OPEN,
+     .def_str = "from B",
+     .unit = "kg",
+     .exclusive = "segments.mott_b",
+     .doc = "Mott scale mass mu (N(>m) = N0 exp(-(m/mu)^1/2)), instead of the one from B."},
+    {.path = "segments.mott_b",
+     .type = FZ_CFG_REAL,
+     .lo = 0,
+     .hi = 100,
+     .flags = FZ_CFG_LO_OPEN,
+     .def_str = "explosive.mott_b",
+     .unit = "kg^1/2 m^-7/6",
+     .exclusive = "segments.mott_mu",
+     .doc = "Mott B for this segment, instead of the explosive's."},
+    {.path = "segments.mass_table",
+     .type = FZ_CFG_STRING,
+     .def_str = "none (Mott)",
+     .unit = "",
+     .doc = "CSV of measured fragment masses replacing Mott: a header line, then rows "
+            "m_lo_g,m_hi_g,count (contiguous bins in grams; count = real fragments per event); "
+            "'#' comments. Relative to the config file's directory."},
+    /* fragments: MODEL.md sec. 7 */
+    {.path = "fragments.m_min_g",
+     REAL1(0.1),
+     .lo = 0,
+     .hi = 1e6,
+     .flags = FZ_CFG_LO_OPEN,
+     .unit = "g",
+     .doc = "Lightest fragment simulated (lighter ones are not counted)."},
+    {.path = "fragments.m_max_g",
+     REAL1(2000.0),
+     .lo = 0,
+     .hi = 1e6,
+     .flags = FZ_CFG_LO_OPEN,
+     .unit = "g",
+     .doc = "Heaviest fragment simulated (> m_min_g)."},
+    {.path = "fragments.sampling",
+     .type = FZ_CFG_STRING,
+     .n_def = 1,
+     .def_str = "log-stratified",
+     .unit = "",
+     .choices = "natural|log-stratified",
+     .doc = "Masses drawn from the distribution (equal weights), or equal samples per log-mass "
+            "stratum with weights (importance sampling of the rare heavy fragments that set the "
+            "far hazard)."},
+    {.path = "fragments.strata",
+     INT1(20),
+     .lo = 1,
+     .hi = 100000,
+     .unit = "",
+     .doc = "Log-mass strata (log-stratified, Mott); at most simulation.samples. Samples a "
+            "multiple of strata x zone.groups make the jackknife exact."},
+    {.path = "fragments.shape",
+     .type = FZ_CFG_STRING,
+     .n_def = 1,
+     .def_str = "ballistic",
+     .unit = "",
+     .choices = "ballistic|ratios",
+     .doc = "Semi-axes from b/a and the ballistic density k (c/a solved), or from b/a and c/a."},
+    {.path = "fragments.k_ballistic_g_cm3",
+     REAL1(2.5),
+     .lo = 0,
+     .hi = 20,
+     .flags = FZ_CFG_LO_OPEN,
+     .unit = "g/cm^3",
+     .doc = "Ballistic density m / (S/4)^3/2 (natural steel fragments 2.4 to 2.6, DDESB TP-12; "
+            "2.5 at b/a = 0.6 gives c/a near 0.13)."},
+    {.path = "fragments.ba",
+     VEC2,
+     .n_def = 2,
+     .def = {0.6, 0.6},
+     .lo = 0,
+     .hi = 1,
+     .flags = FZ_CFG_LO_OPEN,
+     .unit = "",
+     .doc = "Range [min, max] of b/a, drawn uniformly (min = max: fixed)."},
+    {.path = "fragments.ca",
+     VEC2,
+     .n_def = 2,
+     .def = {0.13, 0.13},
+     .lo = 0,
+     .hi = 1,
+     .flags = FZ_CFG_LO_OPEN,
+     .unit = "",
+     .doc = "Range [min, max] of c/a (shape = \"ratios\")."},
+    {.path = "fragments.rho_fragment",
+     REAL1(7850.0),
+     .lo = 0,
+     .hi = 25000,
+     .flags = FZ_CFG_LO_OPEN,
+     .unit = "kg/m^3",
+     .doc = "Fragment material density."},
+    {.path = "fragments.omega_max_rev_s",
+     REAL1(50.0),
+     .lo = 0,
+     .hi = 1e4,
+     .unit = "rev/s",
+     .exclusive = "fragments.spin_rev_s",
+     .doc = "Initial spin: each body component uniform in [-omega_max, omega_max] (50 rev/s, "
+            "the source paper); 0 = no spin."},
+    {.path = "fragments.spin_rev_s",
+     .type = FZ_CFG_VEC,
+     .n_min = 3,
+     .n_max = 3,
+     .lo = -1e4,
+     .hi = 1e4,
+     .def_str = "random (omega_max_rev_s)",
+     .unit = "rev/s",
+     .exclusive = "fragments.omega_max_rev_s",
+     .doc = "A fixed initial body angular velocity for every fragment."},
+    {.path = "fragments.v0_sigma",
+     REAL1(0.0),
+     .lo = 0,
+     .hi = 1,
+     .unit = "",
+     .doc = "Relative Gaussian scatter of the Gurney speed V0."},
+    {.path = "fragments.polar_sigma_deg",
+     REAL1(0.0),
+     .lo = 0,
+     .hi = 90,
+     .unit = "degrees",
+     .doc = "Gaussian scatter of the ejection angle in the meridian plane."},
+    {.path = "fragments.launch",
+     .type = FZ_CFG_STRING,
+     .n_def = 1,
+     .def_str = "uniform",
+     .unit = "",
+     .choices = "uniform|centre",
+     .doc = "Launch point uniform along the segment, or at its axial centre."},
+    /* simulation */
+    {.path = "simulation.samples",
+     INT1(1000),
+     .lo = 1,
+     .hi = 1e12,
+     .unit = "",
+     .doc = "Simulated fragments per (non-inert) segment (--samples)."},
+    {.path = "simulation.seed",
+     INT1(1),
+     .lo = 0,
+     .hi = 9007199254740991.0,
+     .unit = "",
+     .doc = "Random seed (Philox key): the same seed gives the same file for any thread count "
+            "(--seed)."},
+    {.path = "simulation.threads",
+     INT1(0),
+     .lo = 0,
+     .hi = 4096,
+     .unit = "",
+     .doc = "OpenMP threads; 0 = all cores (OMP_NUM_THREADS) (--threads)."},
+    {.path = "simulation.block",
+     INT1(1024),
+     .lo = 1,
+     .hi = 1e7,
+     .unit = "",
+     .doc = "Fragments per block: flown in parallel, then added to the zone in order (memory "
+            "grows with it, about 10 kB per fragment)."},
+    {.path = "simulation.aero",
+     .type = FZ_CFG_STRING,
+     .n_def = 1,
+     .def_str = "fragment",
+     .unit = "",
+     .choices = "fragment|newtonian|point-mass",
+     .doc = "Aerodynamic preset (MODEL.md sec. 4): 6DOF surface integral calibrated to tumbling "
+            "fragment drag, pure Newtonian, or the 3DOF point mass of DDESB TP-12."},
+    {.path = "simulation.cd",
+     REAL1(1.28),
+     .lo = 0,
+     .hi = 100,
+     .flags = FZ_CFG_LO_OPEN,
+     .unit = "",
+     .doc = "point-mass: constant drag coefficient (1.28, DDESB TP-12)."},
+    {.path = "simulation.area",
+     .type = FZ_CFG_STRING,
+     .n_def = 1,
+     .def_str = "mean",
+     .unit = "",
+     .choices = "mean|current",
+     .doc = "point-mass: reference area, the mean presented area S/4 or the current A(u)."},
+    {.path = "simulation.quadrature",
+     .type = FZ_CFG_IVEC,
+     .n_min = 2,
+     .n_max = 2,
+     .lo = 0,
+     .hi = 4096,
+     .n_def = 2,
+     .def = {0, 0},
+     .unit = "",
+     .doc = "Surface-integral rule n_mu, n_lambda; 0, 0 chooses it from each body's flatness."},
+    {.path = "simulation.fragments_table",
+     .type = FZ_CFG_BOOL,
+     .n_def = 1,
+     .def = {0},
+     .unit = "",
+     .doc = "Write /fragments, one row per flight (--fragments)."},
+    /* zone: MODEL.md sec. 8 */
+    {.path = "zone.half_extent",
+     REAL1(500.0),
+     .lo = 0,
+     .hi = 1e5,
+     .flags = FZ_CFG_LO_OPEN,
+     .unit = "m",
+     .doc = "The Cartesian grid covers the burst point +- half_extent in x and y."},
+    {.path = "zone.cell",
+     REAL1(5.0),
+     .lo = 0,
+     .hi = 2e5,
+     .flags = FZ_CFG_LO_OPEN,
+     .unit = "m",
+     .doc = "Cartesian cell size (at most 1e7 cells)."},
+    {.path = "zone.dr",
+     REAL1(10.0),
+     .lo = 0,
+     .hi = 1e5,
+     .flags = FZ_CFG_LO_OPEN,
+     .unit = "m",
+     .doc = "Polar ring width; the polar grid reaches n_r dr."},
+    {.path = "zone.n_r",
+     INT1(64),
+     .lo = 1,
+     .hi = FZ_MAX_RINGS,
+     .unit = "",
+     .doc = "Polar rings, each also a target-flux radius (at its centre)."},
+    {.path = "zone.n_phi",
+     INT1(36),
+     .lo = 1,
+     .hi = 3600,
+     .unit = "",
+     .doc = "Azimuth sectors (worst-sector metrics)."},
+    {.path = "zone.e_crit",
+     REAL1(79.0),
+     .lo = 0,
+     .hi = 1e9,
+     .unit = "J",
+     .doc = "Hazardous kinetic energy (79 J = DDESB 58 ft-lb)."},
+    {.path = "zone.density_crit",
+     REAL1(1.0 / 55.7),
+     .lo = 0,
+     .hi = 1e6,
+     .flags = FZ_CFG_LO_OPEN,
+     .unit = "1/m^2",
+     .doc = "HFD criterion: hazardous fragments per m^2 (1 per 55.7 m^2 = DDESB 1 per 600 ft^2)."},
+    {.path = "zone.h_target",
+     REAL1(1.8),
+     .lo = 0,
+     .hi = 100,
+     .flags = FZ_CFG_LO_OPEN,
+     .unit = "m",
+     .doc = "Target height: crossings of a ring below it count as target flux."},
+    {.path = "zone.a_target",
+     REAL1(0.58),
+     .lo = 0,
+     .hi = 100,
+     .unit = "m^2",
+     .doc = "A_T, presented area of a standing person facing the burst (DDESB)."},
+    {.path = "zone.a_top",
+     REAL1(0.1),
+     .lo = 0,
+     .hi = 100,
+     .unit = "m^2",
+     .doc = "A_top, area presented from above (hits by falling fragments)."},
+    {.path = "zone.p_lethal",
+     REAL1(0.5),
+     .lo = 0,
+     .hi = 1,
+     .flags = FZ_CFG_LO_OPEN | FZ_CFG_HI_OPEN,
+     .unit = "",
+     .doc = "P_L: the lethal radius is the largest range with P(hit) >= P_L."},
+    {.path = "zone.groups",
+     INT1(20),
+     .lo = 2,
+     .hi = 10000,
+     .unit = "",
+     .doc = "Jackknife groups for the standard errors (group = fragment index mod groups)."},
+    {.path = NULL},
+};
+
+/* The schema tables of the hazard command: its own, then the flight schema's
+ * environment and solver groups (copied, so the two commands share those keys). */
+static fz_cfg_key shared_keys[64];
+
+static const fz_cfg_key *const *hazard_schemas(void) {
+  static const fz_cfg_key *tables[3];
+  int n = 0;
+  for (const fz_cfg_key *k = fz_cfg_schema_flight; k->path && n < 63; k++)
+    if (strncmp(k->path, "environment.", 12) == 0 || strncmp(k->path, "solver.", 7) == 0)
+      shared_keys[n++] = *k;
+  shared_keys[n].path = NULL;
+  tables[0] = fz_cfg_schema_hazard;
+  tables[1] = shared_keys;
+  tables[2] = NULL;
+  return tables;
+}
+
+/* ------------------------------------------------------------------ */
+/* Arguments                                                           */
+/* ------------------------------------------------------------------ */
+
+static const char hazard_help[] =
+    "usage: fragzone hazard CONFIG [-o zone.h5] [--threads N] [--seed S] [--samples N]\n"
+    "                       [--fragments] [--set g.key=value]... [--json]\n"
+    "\n"
+    "Monte Carlo danger zone of a munition (MODEL.md sec. 7-8): every sampled fragment\n"
+    "flown in 6DOF, impacts and ring crossings binned into grids, with HFD, lethal\n"
+    "radius and area, range quantiles and their standard errors.\n"
+    "\n"
+    "  CONFIG               scenario (groups munition, explosive, segments, fragments,\n"
+    "                       simulation, environment, solver, zone; docs/config.md)\n"
+    "  -o, --output FILE    HDF5 output (default zone.h5): /grids, /profiles, /metrics,\n"
+    "                       /segments, /fragments (when asked); written atomically\n"
+    "  --threads N          OpenMP threads (simulation.threads; 0 = all cores)\n"
+    "  --seed S             random seed (simulation.seed)\n"
+    "  --samples N          simulated fragments per segment (simulation.samples)\n"
+    "  --fragments          write /fragments, one row per flight\n"
+    "  --set group.key=val  override a config setting (repeatable), e.g.\n"
+    "                       --set simulation.aero=point-mass --set segments.[0].t_wall_mm=9\n"
+    "  --json               print the metrics as JSON on stdout (as 'fragzone report --json')\n"
+    "\n"
+    "Progress goes to stderr when it is a terminal; a one-line summary at the end always.\n"
+    "Results are identical for any thread count with the same seed. Flights the solver\n"
+    "cannot finish are counted (with CVODE's reason) in /metrics, not dropped.\n"
+    "Exit status: 0 done, 2 bad usage or input (nothing written), 1 runtime failure.\n";
+
+static const char report_help[] = "usage: fragzone report ZONE.h5 [--json]\n"
+                                  "\n"
+                                  "The metrics of a finished hazard run with their standard "
+                                  "errors, the flight\n"
+                                  "counts, failures and wall time, as text or JSON (keys of "
+                                  "/metrics; null for NaN).\n"
+                                  "Exit status: 0 done, 2 a missing or non-fragzone file.\n";
+
+typedef struct {
+  const char *config;
+  const char *h5;
+  int json;
+  int n_ov;
+  fz_override ov[MAX_OVERRIDES];
+  char ov_path[MAX_OVERRIDES][96];
+  char ov_origin[MAX_OVERRIDES][128];
+} hazard_args;
+
+static int add_flag_override(hazard_args *a, const char *opt, const char *path, const char *val,
+                             int integer) {
+  if (a->n_ov >= MAX_OVERRIDES)
+    return fz_cli_usage_error("hazard", "more than %d overrides", MAX_OVERRIDES);
+  if (integer) {
+    double x;
+    if (fz_cli_parse_num(val, &x) != 0 || x != floor(x))
+      return fz_cli_usage_error("hazard", "%s %s: must be an integer", opt, val);
+  }
+  snprintf(a->ov_path[a->n_ov], sizeof a->ov_path[a->n_ov], "%s", path);
+  snprintf(a->ov_origin[a->n_ov], sizeof a->ov_origin[a->n_ov], "%s %s", opt, val);
+  a->ov[a->n_ov] =
+      (fz_override){.path = a->ov_path[a->n_ov], .value = val, .origin = a->ov_origin[a->n_ov]};
+  a->n_ov++;
+  return -1;
+}
+
+static int check_out_dir(const char *cmd, const char *path) {
+  char d[4096];
+  snprintf(d, sizeof d, "%s", path);
+  char *slash = strrchr(d, '/');
+  if (slash)
+    slash[slash == d ? 1 : 0] = '\0';
+  else
+    snprintf(d, sizeof d, ".");
+  if (access(d, W_OK | X_OK) != 0)
+    return fz_cli_usage_error(cmd, "-o %s: the directory '%s' does not exist or is not writable",
+                              path, d);
+  return -1;
+}
+
+/* Returns -1 to continue, or an exit status. */
+static int parse_hazard_args(int argc, char **argv, hazard_args *a) {
+  memset(a, 0, sizeof *a);
+  /* flag overrides go after every --set, whatever the order on the line: the
+   * dedicated options win */
+  const char *threads = NULL, *seed = NULL, *samples = NULL;
+  int fragments = 0;
+  for (int i = 1; i < argc; i++) {
+    const char *s = argv[i];
+    if (strcmp(s, "--help") == 0 || strcmp(s, "-h") == 0) {
+      fputs(hazard_help, stdout);
+      return FZ_EXIT_OK;
+    }
+    if (strcmp(s, "--json") == 0) {
+      a->json = 1;
+      continue;
+    }
+    if (strcmp(s, "--fragments") == 0) {
+      fragments = 1;
+      continue;
+    }
+    if (strcmp(s, "--resume") == 0)
+      return fz_cli_usage_error("hazard", "--resume is not implemented yet (a later release "
+                                          "resumes a killed run); run again without it");
+    if (s[0] != '-' || s[1] == '\0') {
+      if (a->config)
+        return fz_cli_usage_error("hazard", "unexpected argument '%s' (one CONFIG only)", s);
+      a->config = s;
+      continue;
+    }
+    static const char *const names[] = {"-o",        "--output", "--set",
+                                        "--threads", "--seed",   "--samples"};
+    int which = -1;
+    const char *val = NULL;
+    for (int k = 0; k < 6 && which < 0; k++) {
+      size_t n = strlen(names[k]);
+      if (strcmp(s, names[k]) == 0) {
+        if (i + 1 >= argc)
+          return fz_cli_usage_error("hazard", "%s needs a value", s);
+        which = k;
+        val = argv[++i];
+      } else if (k > 0 && strncmp(s, names[k], n) == 0 && s[n] == '=') {
+        which = k;
+        val = s + n + 1;
+      }
+    }
+    if (which < 0)
+      return fz_cli_usage_error("hazard", "unknown option '%s'", s);
+    if (which <= 1) {
+      a->h5 = val;
+    } else if (which == 2) {
+      if (a->n_ov >= MAX_OVERRIDES)
+        return fz_cli_usage_error("hazard", "more than %d --set options", MAX_OVERRIDES);
+      fz_error err;
+      if (fz_override_parse(val, a->ov_path[a->n_ov], sizeof a->ov_path[a->n_ov], &a->ov[a->n_ov],
+                            &err) != FZ_OK)
+        return fz_cli_usage_error("hazard", "%s", err.msg);
+      a->n_ov++;
+    } else if (which == 3) {
+      threads = val;
+    } else if (which == 4) {
+      seed = val;
+    } else {
+      samples = val;
+    }
+  }
+  if (!a->config)
+    return fz_cli_usage_error("hazard",
+                              "missing CONFIG (a scenario file such as configs/demo.cfg)");
+  if (!a->h5)
+    a->h5 = "zone.h5";
+  if (!*a->h5)
+    return fz_cli_usage_error("hazard", "the output file name is empty");
+  int rc;
+  if (threads && (rc = add_flag_override(a, "--threads", "simulation.threads", threads, 1)) >= 0)
+    return rc;
+  if (seed && (rc = add_flag_override(a, "--seed", "simulation.seed", seed, 1)) >= 0)
+    return rc;
+  if (samples && (rc = add_flag_override(a, "--samples", "simulation.samples", samples, 1)) >= 0)
+    return rc;
+  if (fragments &&
+      (rc = add_flag_override(a, "--fragments", "simulation.fragments_table", "true", 0)) >= 0)
+    return rc;
+  /* a wrong output directory is bad usage, found before a possibly long run */
+  return check_out_dir("hazard", a->h5);
+}
+
+/* ------------------------------------------------------------------ */
+/* The scenario                                                        */
+/* ------------------------------------------------------------------ */
+
+typedef struct {
+  fz_munition mun;
+  fz_segment seg[FZ_MAX_SEGMENTS];
+  double *edges[FZ_MAX_SEGMENTS], *counts[FZ_MAX_SEGMENTS]; /* mass tables (malloc'd) */
+  fz_frag_opts fo;
+  fz_zone_opts zo;
+  fz_farm_opts farm;
+  uint64_t seed;
+  int fragments_table;
+} scenario;
+
+static void scenario_free(scenario *sc) {
+  for (int k = 0; k < FZ_MAX_SEGMENTS; k++) {
+    free(sc->edges[k]);
+    free(sc->counts[k]);
+    sc->edges[k] = sc->counts[k] = NULL;
+  }
+}
+
+/* "where: message" at the first given key of keys (or the last entry, a group). */
+static fz_status cfg_error(const fz_config *c, fz_error *err, const char *msg,
+                           const char *const *keys) {
+  char where[512];
+  const char *at = keys[0];
+  for (const char *const *k = keys; *k; k++) {
+    at = *k;
+    if (fz_config_has(c, *k))
+      break;
+  }
+  fz_config_where(c, at, where, sizeof where);
+  return fz_error_set(err, FZ_EINPUT, "%s: %s", where, msg);
+}
+
+static double get_real(const fz_config *c, const char *path, double def) {
+  double x = def;
+  fz_config_get_real(c, path, &x);
+  return x;
+}
+
+static long get_int(const fz_config *c, const char *path, long def) {
+  long x = def;
+  fz_config_get_int(c, path, &x);
+  return x;
+}
+
+static const char *get_str(const fz_config *c, const char *path, const char *def) {
+  const char *s = def;
+  fz_config_get_string(c, path, &s);
+  return s;
+}
+
+/* A length of segment k given in metres (key) or millimetres (key_mm): n numbers. */
+static int seg_length(const fz_config *c, int k, const char *key, double *out, int n) {
+  char p[96], pmm[96];
+  int got = 0;
+  snprintf(p, sizeof p, "segments.[%d].%s", k, key);
+  snprintf(pmm, sizeof pmm, "segments.[%d].%s_mm", k, key);
+  double scale = 1.0;
+  const char *use = p;
+  if (!fz_config_has(c, p)) {
+    if (!fz_config_has(c, pmm))
+      return 0;
+    use = pmm;
+    scale = 1e-3;
+  }
+  if (n == 1) {
+    fz_config_get_real(c, use, out);
+    got = 1;
+  } else {
+    fz_config_get_vec(c, use, out, n, &got);
+  }
+  for (int i = 0; i < got; i++)
+    out[i] *= scale;
+  return 1;
+}
+
+/*
+ * Mass table CSV: '#' comments and blank lines ignored, one header line, then
+ * rows m_lo_g,m_hi_g,count with contiguous bins. Edges in grams in the file,
+ * kg in the library.
+ */
+static fz_status read_mass_table(const char *path, double **edges, double **counts, int *bins,
+                                 fz_error *err) {
+  *edges = *counts = NULL;
+  *bins = 0;
+  FILE *f = fopen(path, "r");
+  if (!f)
+    return fz_error_set(err, FZ_EINPUT, "%s: cannot read the mass table: %s", path,
+                        strerror(errno));
+  char line[512];
+  int lineno = 0, header = 0, cap = 0, n = 0;
+  double *e = NULL, *cn = NULL;
+  fz_status st = FZ_OK;
+  while (fgets(line, sizeof line, f)) {
+    lineno++;
+    char *hash = strchr(line, '#');
+    if (hash)
+      *hash = '\0';
+    char *p = line;
+    while (*p == ' ' || *p == '\t')
+      p++;
+    if (*p == '\0' || *p == '\n' || *p == '\r')
+      continue;
+    if (!header) {
+      header = 1; /* the column names: m_lo_g,m_hi_g,count */
+      continue;
+    }
+    double v[3];
+    int ok = 1;
+    for (int i = 0; i < 3 && ok; i++) {
+      char *end;
+      v[i] = strtod(p, &end);
+      if (end == p || !isfinite(v[i]))
+        ok = 0;
+      while (*end == ' ' || *end == '\t')
+        end++;
+      if (i < 2) {
+        if (*end != ',')
+          ok = 0;
+        p = end + 1;
+      } else {
+        while (*end == '\r' || *end == '\n' || *end == ' ')
+          end++;
+        if (*end != '\0')
+          ok = 0;
+      }
+    }
+    if (!ok) {
+      st = fz_error_set(err, FZ_EINPUT, "%s:%d: expected 'm_lo_g,m_hi_g,count' (three numbers)",
+                        path, lineno);
+      break;
+    }
+    if (!(v[0] > 0) || !(v[1] > v[0]) || v[2] < 0) {
+      st = fz_error_set(err, FZ_EINPUT,
+                        "%s:%d: m_lo_g = %g, m_hi_g = %g, count = %g: need 0 < m_lo_g < m_hi_g "
+                        "and count >= 0",
+                        path, lineno, v[0], v[1], v[2]);
+      break;
+    }
+    if (n > 0 && fabs(v[0] * 1e-3 - e[n]) > 1e-9 * e[n]) {
+      st = fz_error_set(
+          err, FZ_EINPUT,
+          "%s:%d: m_lo_g = %g: bins must be contiguous (the previous bin ends at %g g)", path,
+          lineno, v[0], e[n] * 1e3);
+      break;
+    }
+    if (n >= 10000) {
+      st = fz_error_set(err, FZ_EINPUT, "%s:%d: more than 10000 bins", path, lineno);
+      break;
+    }
+    if (n + 2 > cap) {
+      cap = cap ? 2 * cap : 64;
+      double *ne = realloc(e, (size_t)cap * sizeof *ne);
+      if (ne)
+        e = ne;
+      double *nc = realloc(cn, (size_t)cap * sizeof *nc);
+      if (nc)
+        cn = nc;
+      if (!ne || !nc) {
+        st = fz_error_set(err, FZ_ENOMEM, "out of memory reading %s", path);
+        break;
+      }
+    }
+    if (n == 0)
+      e[0] = v[0] * 1e-3;
+    e[n + 1] = v[1] * 1e-3;
+    cn[n] = v[2];
+    n++;
+  }
+  if (st == FZ_OK && ferror(f))
+    st = fz_error_set(err, FZ_EINPUT, "%s: read error", path);
+  fclose(f);
+  if (st == FZ_OK && n < 1)
+    st = fz_error_set(err, FZ_EINPUT,
+                      "%s:%d: no data rows (expected a header, then m_lo_g,m_hi_g,count rows)",
+                      path, lineno);
+  if (st != FZ_OK) {
+    free(e);
+    free(cn);
+    return st;
+  }
+  *edges = e;
+  *counts = cn;
+  *bins = n;
+  return FZ_OK;
+}
+
+static fz_status build_explosive(const fz_config *c, fz_explosive *x, fz_error *err) {
+  fz_error lerr;
+  const char *name = get_str(c, "explosive.name", "TNT");
+  static const char *const explicit_keys[] = {"explosive.gurney", "explosive.detonation",
+                                              "explosive.density"};
+  if (!fz_config_has(c, "explosive.name") && fz_config_has(c, "explosive.gurney")) {
+    memset(x, 0, sizeof *x);
+    snprintf(x->name, sizeof x->name, "custom");
+    for (int i = 0; i < 3; i++)
+      if (!fz_config_has(c, explicit_keys[i])) {
+        char msg[256];
+        snprintf(msg, sizeof msg,
+                 "%s is missing: without explosive.name, give gurney, detonation and density",
+                 explicit_keys[i]);
+        const char *keys[] = {"explosive", NULL};
+        return cfg_error(c, err, msg, keys);
+      }
+  } else if (fz_explosive_lookup(name, x, &lerr) != FZ_OK) {
+    const char *keys[] = {"explosive.name", "explosive", NULL};
+    return cfg_error(c, err, lerr.msg, keys);
+  }
+  x->gurney = get_real(c, "explosive.gurney", x->gurney);
+  x->detonation = get_real(c, "explosive.detonation", x->detonation);
+  x->density = get_real(c, "explosive.density", x->density);
+  x->mott_b = get_real(c, "explosive.mott_b", x->mott_b);
+  if (fz_explosive_check(x, &lerr) != FZ_OK) {
+    const char *keys[] = {"explosive.gurney",  "explosive.detonation",
+                          "explosive.density", "explosive.mott_b",
+                          "explosive",         NULL};
+    return cfg_error(c, err, lerr.msg, keys);
+  }
+  return FZ_OK;
+}
+
+static fz_status build_segment(const fz_config *c, scenario *sc, int k, fz_error *err) {
+  fz_segment *g = &sc->seg[k];
+  fz_segment_default(g);
+  char el[64], p[128], msg[1024];
+  snprintf(el, sizeof el, "segments.[%d]", k);
+  const char *here[] = {el, NULL};
+  double v[2] = {0, 0};
+  if (!seg_length(c, k, "x0", &g->x0, 1) || !seg_length(c, k, "x1", &g->x1, 1)) {
+    snprintf(msg, sizeof msg, "%s: x0 and x1 (or x0_mm and x1_mm) are required", el);
+    return cfg_error(c, err, msg, here);
+  }
+  if (!seg_length(c, k, "d_out", v, 2)) {
+    snprintf(msg, sizeof msg, "%s: d_out (or d_out_mm) is required: [d at x0, d at x1]", el);
+    return cfg_error(c, err, msg, here);
+  }
+  g->d_out0 = v[0];
+  g->d_out1 = v[1];
+  const int has_t = seg_length(c, k, "t_wall", &g->t_wall, 1);
+  const int has_din = seg_length(c, k, "d_in", v, 2);
+  if (has_t == has_din) {
+    snprintf(msg, sizeof msg, "%s: give exactly one of t_wall (t_wall_mm) and d_in (d_in_mm)", el);
+    return cfg_error(c, err, msg, here);
+  }
+  if (has_din) {
+    g->d_in0 = v[0];
+    g->d_in1 = v[1];
+  }
+  snprintf(p, sizeof p, "%s.rho_casing", el);
+  g->rho_casing = get_real(c, p, 7850.0);
+  snprintf(p, sizeof p, "%s.fill_mass", el);
+  if (fz_config_has(c, p)) {
+    g->fill = FZ_FILL_MASS;
+    fz_config_get_real(c, p, &g->fill_mass);
+  } else {
+    snprintf(p, sizeof p, "%s.fill", el);
+    g->fill = strcmp(get_str(c, p, "volume"), "none") == 0 ? FZ_FILL_NONE : FZ_FILL_VOLUME;
+  }
+  snprintf(p, sizeof p, "%s.mott_mu", el);
+  g->mott_mu = get_real(c, p, 0.0);
+  snprintf(p, sizeof p, "%s.mott_b", el);
+  g->mott_b = get_real(c, p, 0.0);
+  snprintf(p, sizeof p, "%s.mass_table", el);
+  const char *table;
+  if (fz_config_has(c, p) && fz_config_get_string(c, p, &table)) {
+    if (g->mott_mu > 0 || g->mott_b > 0) {
+      snprintf(msg, sizeof msg, "%s: mass_table replaces Mott: drop mott_mu / mott_b", el);
+      const char *keys[] = {p, NULL};
+      return cfg_error(c, err, msg, keys);
+    }
+    char file[4096];
+    fz_error lerr;
+    fz_config_resolve_file(c, p, table, file, sizeof file);
+    fz_status st = read_mass_table(file, &sc->edges[k], &sc->counts[k], &g->mass_bins, &lerr);
+    if (st != FZ_OK) {
+      snprintf(msg, sizeof msg, "%s: %.400s", p, lerr.msg);
+      const char *keys[] = {p, NULL};
+      fz_status r = cfg_error(c, err, msg, keys);
+      return st == FZ_ENOMEM ? st : r;
+    }
+    g->mass_edges = sc->edges[k];
+    g->mass_counts = sc->counts[k];
+  }
+  return FZ_OK;
+}
+
+/* A library message "segment[k].name ..." -> the config key it is about. */
+static fz_status segment_lib_error(const fz_config *c, const char *lmsg, fz_error *err) {
+  int k = -1;
+  char name[32] = "";
+  if (sscanf(lmsg, "segment[%d].%31[a-z_0-9]", &k, name) < 1 || k < 0)
+    k = 0;
+  static const struct {
+    const char *lib, *key;
+  } map[] = {{"x0", "x0"},
+             {"x1", "x1"},
+             {"d_out0", "d_out"},
+             {"d_out1", "d_out"},
+             {"d_in0", "d_in"},
+             {"d_in1", "d_in"},
+             {"t_wall", "t_wall"},
+             {"rho_casing", "rho_casing"},
+             {"fill_mass", "fill_mass"},
+             {"fill", "fill"},
+             {"mott_mu", "mott_mu"},
+             {"mott_b", "mott_b"},
+             {"mass_edges", "mass_table"},
+             {"mass_counts", "mass_table"}};
+  char k1[96] = "", k2[96] = "", el[64];
+  snprintf(el, sizeof el, "segments.[%d]", k);
+  for (size_t i = 0; i < sizeof map / sizeof map[0]; i++)
+    if (strcmp(name, map[i].lib) == 0) {
+      snprintf(k1, sizeof k1, "%s.%s", el, map[i].key);
+      snprintf(k2, sizeof k2, "%s.%s_mm", el, map[i].key);
+    }
+  const char *keys[] = {k1[0] ? k1 : el, k2[0] ? k2 : el, el, NULL};
+  /* the library says segment[k].d_in0; the config calls it segments.[k].d_in (element 0) */
+  char msg[600];
+  const char *rest = strchr(lmsg, ']');
+  snprintf(msg, sizeof msg, "%s%s", el, rest ? rest + 1 : lmsg);
+  return cfg_error(c, err, msg, keys);
+}
+
+static int choice(const fz_config *c, const char *path, const char *def, const char *second) {
+  return strcmp(get_str(c, path, def), second) == 0;
+}
+
+static fz_status build_scenario(const fz_config *c, scenario *sc, fz_error *err) {
+  fz_status st;
+  fz_error lerr;
+  memset(sc, 0, sizeof *sc);
+  fz_munition *m = &sc->mun;
+  fz_munition_default(m);
+  int n;
+  fz_config_get_vec(c, "munition.burst", m->burst, 3, &n);
+  m->elevation = get_real(c, "munition.elevation_deg", 0) * deg2rad;
+  m->azimuth = get_real(c, "munition.azimuth_deg", 0) * deg2rad;
+  fz_config_get_vec(c, "munition.velocity", m->velocity, 3, &n);
+  m->initiation = choice(c, "munition.initiation", "nose", "base") ? FZ_INIT_BASE : FZ_INIT_NOSE;
+  if ((st = build_explosive(c, &m->explosive, err)) != FZ_OK)
+    return st;
+  m->n_segments = fz_config_list_length(c, "segments");
+  for (int k = 0; k < m->n_segments; k++)
+    if ((st = build_segment(c, sc, k, err)) != FZ_OK)
+      return st;
+  m->segments = sc->seg;
+  if (fz_munition_check(m, &lerr) != FZ_OK) {
+    if (strncmp(lerr.msg, "segment[", 8) == 0)
+      return segment_lib_error(c, lerr.msg, err);
+    const char *keys[] = {"munition.burst", "munition", NULL};
+    return cfg_error(c, err, lerr.msg, keys);
+  }
+
+  fz_frag_opts *fo = &sc->fo;
+  fz_frag_opts_default(fo);
+  fo->samples = get_int(c, "simulation.samples", 1000);
+  fo->m_min = get_real(c, "fragments.m_min_g", 0.1) * 1e-3;
+  fo->m_max = get_real(c, "fragments.m_max_g", 2000) * 1e-3;
+  fo->sampling = choice(c, "fragments.sampling", "log-stratified", "natural")
+                     ? FZ_MASS_NATURAL
+                     : FZ_MASS_LOG_STRATIFIED;
+  fo->strata = (int)get_int(c, "fragments.strata", 20);
+  fo->shape =
+      choice(c, "fragments.shape", "ballistic", "ratios") ? FZ_SHAPE_RATIOS : FZ_SHAPE_BALLISTIC;
+  fo->k_ballistic = get_real(c, "fragments.k_ballistic_g_cm3", 2.5) * 1000.0;
+  double v[3];
+  if (fz_config_get_vec(c, "fragments.ba", v, 2, &n) && n == 2) {
+    fo->ba_min = v[0];
+    fo->ba_max = v[1];
+  }
+  if (fz_config_get_vec(c, "fragments.ca", v, 2, &n) && n == 2) {
+    fo->ca_min = v[0];
+    fo->ca_max = v[1];
+  }
+  fo->rho_fragment = get_real(c, "fragments.rho_fragment", 7850);
+  fo->omega_max = 2.0 * M_PI * get_real(c, "fragments.omega_max_rev_s", 50);
+  if (fz_config_has(c, "fragments.spin_rev_s")) {
+    fz_config_get_vec(c, "fragments.spin_rev_s", v, 3, &n);
+    fo->spin_fixed = 1;
+    for (int i = 0; i < 3; i++)
+      fo->spin[i] = 2.0 * M_PI * v[i];
+  }
+  fo->v0_sigma = get_real(c, "fragments.v0_sigma", 0);
+  fo->polar_sigma = get_real(c, "fragments.polar_sigma_deg", 0) * deg2rad;
+  fo->launch =
+      choice(c, "fragments.launch", "uniform", "centre") ? FZ_LAUNCH_CENTRE : FZ_LAUNCH_UNIFORM;
+  if (fz_frag_opts_check(fo, &lerr) != FZ_OK) {
+    const char *keys[] = {"fragments.strata",
+                          "fragments.m_max_g",
+                          "fragments.ba",
+                          "fragments.ca",
+                          "simulation.samples",
+                          "fragments",
+                          NULL};
+    return cfg_error(c, err, lerr.msg, keys);
+  }
+
+  fz_zone_opts *zo = &sc->zo;
+  fz_zone_opts_default(zo);
+  zo->centre[0] = m->burst[0];
+  zo->centre[1] = m->burst[1];
+  zo->half_extent = get_real(c, "zone.half_extent", zo->half_extent);
+  zo->cell = get_real(c, "zone.cell", zo->cell);
+  zo->dr = get_real(c, "zone.dr", zo->dr);
+  zo->n_r = (int)get_int(c, "zone.n_r", zo->n_r);
+  zo->n_phi = (int)get_int(c, "zone.n_phi", zo->n_phi);
+  zo->e_crit = get_real(c, "zone.e_crit", zo->e_crit);
+  zo->density_crit = get_real(c, "zone.density_crit", zo->density_crit);
+  zo->h_target = get_real(c, "zone.h_target", zo->h_target);
+  zo->a_target = get_real(c, "zone.a_target", zo->a_target);
+  zo->a_top = get_real(c, "zone.a_top", zo->a_top);
+  zo->p_lethal = get_real(c, "zone.p_lethal", zo->p_lethal);
+  zo->groups = (int)get_int(c, "zone.groups", zo->groups);
+  if (fz_zone_opts_check(zo, &lerr) != FZ_OK) {
+    const char *keys[] = {"zone.cell", "zone.groups", "zone", NULL};
+    return cfg_error(c, err, lerr.msg, keys);
+  }
+
+  fz_farm_opts *fa = &sc->farm;
+  fz_farm_opts_default(fa);
+  fa->samples = fo->samples;
+  fa->threads = (int)get_int(c, "simulation.threads", 0);
+  fa->block = get_int(c, "simulation.block", 1024);
+  const char *aero = get_str(c, "simulation.aero", "fragment");
+  fz_aero_preset preset;
+  if (fz_aero_preset_parse(aero, &preset, &lerr) != FZ_OK) {
+    const char *keys[] = {"simulation.aero", NULL};
+    return cfg_error(c, err, lerr.msg, keys);
+  }
+  fz_aero_model_preset(&fa->aero, preset);
+  fa->aero.cd_const = get_real(c, "simulation.cd", fa->aero.cd_const);
+  fa->aero.pm_current_area = choice(c, "simulation.area", "mean", "current");
+  if (fz_config_get_vec(c, "simulation.quadrature", v, 2, &n) && n == 2) {
+    fa->aero.n_mu = (int)v[0];
+    fa->aero.n_lambda = (int)v[1];
+  }
+  if (fz_aero_model_check(&fa->aero, &lerr) != FZ_OK) {
+    const char *keys[] = {"simulation.quadrature", "simulation.aero", "simulation", NULL};
+    return cfg_error(c, err, lerr.msg, keys);
+  }
+  if ((st = fz_config_build_atmosphere(c, &fa->atm, err)) != FZ_OK ||
+      (st = fz_config_build_flight_opts(c, &fa->flight, err)) != FZ_OK)
+    return st;
+  sc->seed = (uint64_t)get_int(c, "simulation.seed", 1);
+  int ft = 0;
+  fz_config_get_bool(c, "simulation.fragments_table", &ft);
+  sc->fragments_table = ft;
+  return FZ_OK;
+}
+
+/* ------------------------------------------------------------------ */
+/* Running                                                             */
+/* ------------------------------------------------------------------ */
+
+/* One /fragments row. */
+typedef struct {
+  int segment, status;
+  long index;
+  double v[20];
+} frag_row;
+
+enum {
+  FR_WEIGHT,
+  FR_MASS,
+  FR_A,
+  FR_B,
+  FR_C,
+  FR_V0,
+  FR_DX,
+  FR_DY,
+  FR_DZ,
+  FR_SX,
+  FR_SY,
+  FR_SZ,
+  FR_IX,
+  FR_IY,
+  FR_IT,
+  FR_ISPEED,
+  FR_IENERGY,
+  FR_IANGLE,
+  FR_N
+};
+
+static const struct {
+  const char *name, *units, *desc;
+} frag_cols[FR_N] = {
+    {"weight", "1", "real fragments per event this flight stands for"},
+    {"mass", "kg", "fragment mass"},
+    {"a", "m", "semi-axis a (body xi)"},
+    {"b", "m", "semi-axis b (body eta)"},
+    {"c", "m", "semi-axis c (body zeta)"},
+    {"v0", "m/s", "launch speed relative to the munition (Gurney, with scatter)"},
+    {"dir_x", "1", "launch direction x (unit, Earth frame, relative to the munition)"},
+    {"dir_y", "1", "launch direction y"},
+    {"dir_z", "1", "launch direction z"},
+    {"spin_x", "rad/s", "initial body angular velocity about xi"},
+    {"spin_y", "rad/s", "initial body angular velocity about eta"},
+    {"spin_z", "rad/s", "initial body angular velocity about zeta"},
+    {"impact_x", "m", "end position x (impact point when status = 0)"},
+    {"impact_y", "m", "end position y"},
+    {"impact_t", "s", "end time (time of flight when status = 0)"},
+    {"impact_speed", "m/s", "speed at the end"},
+    {"impact_energy", "J", "translational kinetic energy at the end"},
+    {"impact_angle", "degrees", "angle of the velocity below the horizontal at the end"},
+};
+
+typedef struct {
+  int tty;
+  int keep; /* store /fragments rows */
+  frag_row *rows;
+  size_t n, cap;
+  int oom;
+  double last_print;
+} run_ctx;
+
+static int on_record(void *user, const fz_farm_flight *f) {
+  run_ctx *r = user;
+  if (!r->keep)
+    return 0;
+  if (r->n == r->cap) {
+    size_t cap = r->cap ? 2 * r->cap : 4096;
+    frag_row *p = realloc(r->rows, cap * sizeof *p);
+    if (!p) {
+      r->oom = 1;
+      return 1;
+    }
+    r->rows = p;
+    r->cap = cap;
+  }
+  frag_row *w = &r->rows[r->n++];
+  const fz_fragment *g = &f->frag;
+  w->segment = g->segment;
+  w->index = g->index;
+  w->status = (int)f->end;
+  const double vals[FR_N] = {
+      g->weight, g->mass,   g->a,      g->b,       g->c,       g->v0,
+      g->dir[0], g->dir[1], g->dir[2], g->spin[0], g->spin[1], g->spin[2],
+      f->x,      f->y,      f->t,      f->speed,   f->energy,  f->impact_angle * rad2deg};
+  memcpy(w->v, vals, sizeof vals);
+  return 0;
+}
+
+static int on_progress(void *user, long done, long total, double elapsed) {
+  run_ctx *r = user;
+  if (!r->tty || (elapsed - r->last_print < 0.25 && done < total))
+    return 0;
+  r->last_print = elapsed;
+  const double rate = elapsed > 0 ? done / elapsed : 0;
+  const double eta = rate > 0 ? (total - done) / rate : 0;
+  fprintf(stderr, "\rfragzone hazard: %ld / %ld flights (%.1f %%), %.0f flights/s, ETA %.0f s   ",
+          done, total, 100.0 * done / total, rate, eta);
+  if (done == total)
+    fputc('\n', stderr);
+  fflush(stderr);
+  return 0;
+}
+
+/* ------------------------------------------------------------------ */
+/* HDF5                                                                */
+/* ------------------------------------------------------------------ */
+
+static fz_status write_metric(hid_t g, const char *name, const fz_metric *m, int has_beyond,
+                              const char *units, const char *desc, fz_error *err) {
+  fz_status st = fz_h5_scalar(g, name, m->value, units, desc, err);
+  if (st == FZ_OK)
+    st = fz_h5_attr_double(g, name, "se", m->se, err);
+  if (st == FZ_OK && has_beyond)
+    st = fz_h5_attr_long(g, name, "beyond_grid", m->beyond_grid, err);
+  return st;
+}
+
+static fz_status write_count(hid_t g, const char *name, double value, const char *desc,
+                             fz_error *err) {
+  fz_status st = fz_h5_scalar(g, name, value, "1", desc, err);
+  if (st == FZ_OK)
+    st = fz_h5_attr_double(g, name, "se", NAN, err);
+  return st;
+}
+
+static fz_status write_grids(hid_t root, const fz_zone_output *z, fz_error *err) {
+  hid_t gc = H5I_INVALID_HID, gp = H5I_INVALID_HID, gr = H5I_INVALID_HID;
+  const size_t nx = (size_t)z->nx, ny = (size_t)z->ny, nr = (size_t)z->n_r, nphi = (size_t)z->n_phi;
+  fz_status st = fz_h5_group(root, "grids/cartesian", &gc, err);
+  int *samples = malloc(nx * ny * sizeof *samples);
+  if (st == FZ_OK && !samples)
+    st = fz_error_set(err, FZ_ENOMEM, "out of memory writing the grids");
+  if (st == FZ_OK) {
+    for (size_t i = 0; i < nx * ny; i++)
+      samples[i] = z->samples[i] > INT32_MAX ? INT32_MAX : (int)z->samples[i];
+  }
+  if (st == FZ_OK)
+    st = fz_h5_vec(gc, "x_edges", z->x_edges, nx + 1, "m", "cell edges in x (Earth frame)", err);
+  if (st == FZ_OK)
+    st = fz_h5_vec(gc, "y_edges", z->y_edges, ny + 1, "m", "cell edges in y (Earth frame)", err);
+#define MAT(g, name, data, r, c, u, d)                                                             \
+  if (st == FZ_OK)                                                                                 \
+  st = fz_h5_matrix(g, name, data, r, c, u, d, err)
+  MAT(gc, "density_all", z->density_all, ny, nx, "1/m^2",
+      "ground impacts per m^2 per event, all fragments [iy, ix]");
+  MAT(gc, "density_hazard", z->density_hazard, ny, nx, "1/m^2",
+      "ground impacts per m^2 per event with energy >= e_crit [iy, ix]");
+  MAT(gc, "density_all_se", z->density_all_se, ny, nx, "1/m^2",
+      "standard error of density_all (sqrt(sum w^2) / area)");
+  MAT(gc, "density_hazard_se", z->density_hazard_se, ny, nx, "1/m^2",
+      "standard error of density_hazard");
+  MAT(gc, "ke_mean", z->ke_mean, ny, nx, "J", "weighted mean impact kinetic energy (0: none)");
+  MAT(gc, "ke_max", z->ke_max, ny, nx, "J", "largest impact kinetic energy (0: none)");
+  if (st == FZ_OK)
+    st = fz_h5_imatrix(gc, "samples", samples, ny, nx, "1", "simulated impacts per cell", err);
+  if (st == FZ_OK)
+    st = fz_h5_group(root, "grids/polar", &gp, err);
+  if (st == FZ_OK)
+    st = fz_h5_vec(gp, "r_edges", z->r_edges, nr + 1, "m",
+                   "ring edges (range from the burst point)", err);
+  if (st == FZ_OK)
+    st = fz_h5_vec(gp, "phi_edges", z->phi_edges, nphi + 1, "rad",
+                   "sector edges, azimuth from +x toward +y", err);
+  MAT(gp, "density_all", z->polar_density_all, nr, nphi, "1/m^2",
+      "ground impacts per m^2 per event, all fragments [ring, sector]");
+  MAT(gp, "density_hazard", z->polar_density_hazard, nr, nphi, "1/m^2",
+      "hazardous ground impacts per m^2 per event [ring, sector]");
+  MAT(gp, "density_all_se", z->polar_density_all_se, nr, nphi, "1/m^2",
+      "standard error of density_all");
+  MAT(gp, "density_hazard_se", z->polar_density_hazard_se, nr, nphi, "1/m^2",
+      "standard error of density_hazard");
+  MAT(gp, "flux_target_all", z->flux_target_all, nr, nphi, "1/m^2",
+      "fragments crossing the ring's vertical surface below h_target, per m^2 per event");
+  MAT(gp, "flux_target_hazard", z->flux_target_hazard, nr, nphi, "1/m^2",
+      "hazardous (energy >= e_crit at the crossing) target flux per m^2 per event");
+  MAT(gp, "p_hit", z->p_hit, nr, nphi, "1",
+      "probability of a hazardous hit on a standing person, 1 - exp(-(q_t A_T + q_g A_top))");
+#undef MAT
+  if (st == FZ_OK)
+    st = fz_h5_group(root, "profiles", &gr, err);
+  struct {
+    const char *name, *units, *desc;
+    const double *d;
+  } prof[] = {
+      {"r", "m", "ring centres (also the target-flux radii)", z->r},
+      {"r_edges", "m", "ring edges", z->r_edges},
+      {"density_all", "1/m^2", "ring-averaged ground density, all fragments", z->prof_density_all},
+      {"density_all_se", "1/m^2", "jackknife standard error", z->prof_density_all_se},
+      {"density_hazard", "1/m^2", "ring-averaged hazardous ground density", z->prof_density_hazard},
+      {"density_hazard_se", "1/m^2", "jackknife standard error", z->prof_density_hazard_se},
+      {"flux_target_all", "1/m^2", "ring-averaged target flux, all", z->prof_flux_all},
+      {"flux_target_all_se", "1/m^2", "jackknife standard error", z->prof_flux_all_se},
+      {"flux_target_hazard", "1/m^2", "ring-averaged hazardous target flux", z->prof_flux_hazard},
+      {"flux_target_hazard_se", "1/m^2", "jackknife standard error", z->prof_flux_hazard_se},
+      {"p_hit", "1", "hit probability from the ring averages", z->prof_p_hit},
+      {"p_hit_se", "1", "jackknife standard error", z->prof_p_hit_se},
+  };
+  for (size_t i = 0; i < sizeof prof / sizeof prof[0] && st == FZ_OK; i++)
+    st = fz_h5_vec(gr, prof[i].name, prof[i].d, strcmp(prof[i].name, "r_edges") ? nr : nr + 1,
+                   prof[i].units, prof[i].desc, err);
+  free(samples);
+  if (gc >= 0)
+    H5Gclose(gc);
+  if (gp >= 0)
+    H5Gclose(gp);
+  if (gr >= 0)
+    H5Gclose(gr);
+  return st;
+}
+
+static fz_status write_metrics(hid_t root, const fz_zone_metrics *m, const fz_farm_stats *fs,
+                               fz_error *err) {
+  hid_t g;
+  fz_status st = fz_h5_group(root, "metrics", &g, err);
+  if (st != FZ_OK)
+    return st;
+  struct {
+    const char *name;
+    const fz_metric *m;
+    int beyond;
+    const char *units, *desc;
+  } t[] = {
+      {"hfd_ground_m", &m->hfd_ground_m, 1, "m",
+       "hazardous fragment distance: range beyond which the ring-averaged hazardous ground "
+       "density stays below zone.density_crit"},
+      {"hfd_ground_sector_m", &m->hfd_ground_sector_m, 1, "m", "the same, worst azimuth sector"},
+      {"hfd_target_m", &m->hfd_target_m, 1, "m",
+       "the same for the hazardous target flux (vertical surface below h_target)"},
+      {"hfd_target_sector_m", &m->hfd_target_sector_m, 1, "m",
+       "target-flux HFD, worst azimuth sector"},
+      {"lethal_radius_m", &m->lethal_radius_m, 1, "m",
+       "largest range with P(hit) >= p_lethal, ring profile"},
+      {"lethal_radius_sector_m", &m->lethal_radius_sector_m, 1, "m",
+       "the same, worst azimuth sector"},
+      {"lethal_area_m2", &m->lethal_area_m2, 0, "m^2", "integral of P(hit) over the polar grid"},
+      {"max_range_m", &m->max_range_m, 1, "m", "largest impact range from the burst point"},
+      {"range_q99_m", &m->range_q99_m, 0, "m", "weighted 99 % quantile of the impact range"},
+      {"range_q999_m", &m->range_q999_m, 0, "m", "weighted 99.9 % quantile of the impact range"},
+      {"fragments_real", &m->fragments_real, 0, "1",
+       "real fragments per event (sum of the weights of all flights)"},
+  };
+  for (size_t i = 0; i < sizeof t / sizeof t[0] && st == FZ_OK; i++)
+    st = write_metric(g, t[i].name, t[i].m, t[i].beyond, t[i].units, t[i].desc, err);
+  if (st == FZ_OK)
+    st = write_count(g, "flights", (double)m->flights, "simulated flights", err);
+  if (st == FZ_OK)
+    st = write_count(g, "flights_landed", (double)m->flights_landed, "flights that hit the ground",
+                     err);
+  if (st == FZ_OK)
+    st = write_count(g, "flights_tmax", (double)m->flights_tmax,
+                     "flights still airborne at solver.t_max (not binned on the ground)", err);
+  if (st == FZ_OK)
+    st = write_count(g, "flights_failed", (double)m->flights_failed,
+                     "flights the solver could not finish (counted, not binned; see "
+                     "failure_reasons)",
+                     err);
+  if (st == FZ_OK)
+    st = write_count(g, "weight_failed", m->weight_failed,
+                     "real fragments per event lost to failed flights", err);
+  if (st == FZ_OK)
+    st = write_count(g, "weight_tmax", m->weight_tmax,
+                     "real fragments per event still airborne at t_max", err);
+  const char *names[FZ_FARM_MAX_REASONS + 1];
+  int counts[FZ_FARM_MAX_REASONS + 1];
+  for (int i = 0; i < fs->n_reasons; i++) {
+    names[i] = fs->reasons[i].name;
+    counts[i] = fs->reasons[i].count > INT32_MAX ? INT32_MAX : (int)fs->reasons[i].count;
+  }
+  names[fs->n_reasons] = "";
+  counts[fs->n_reasons] = 0;
+  if (st == FZ_OK)
+    st = fz_h5_strings(g, "failure_reasons", names, (size_t)fs->n_reasons, "1",
+                       "CVODE flag names of the failed flights", err);
+  if (st == FZ_OK)
+    st = fz_h5_ivec(g, "failure_counts", counts, (size_t)fs->n_reasons, "1",
+                    "failed flights per reason (same order as failure_reasons)", err);
+  H5Gclose(g);
+  return st;
+}
+
+static fz_status write_segments(hid_t root, const fz_sampler *s, long samples, fz_error *err) {
+  const int n = fz_sampler_segments(s);
+  hid_t g;
+  fz_status st = fz_h5_group(root, "segments", &g, err);
+  if (st != FZ_OK)
+    return st;
+  enum { NCOL = 14 };
+  double *col = malloc((size_t)n * NCOL * sizeof *col);
+  if (!col) {
+    H5Gclose(g);
+    return fz_error_set(err, FZ_ENOMEM, "out of memory writing /segments");
+  }
+  for (int k = 0; k < n; k++) {
+    const fz_segment_info *in = fz_sampler_segment_info(s, k);
+    const double v[NCOL] = {in->x0,
+                            in->x1,
+                            in->r_out0,
+                            in->r_out1,
+                            in->r_in0,
+                            in->r_in1,
+                            in->casing_mass,
+                            in->charge_mass,
+                            in->v0,
+                            in->taylor * rad2deg,
+                            in->mu,
+                            in->count,
+                            in->inert ? 0.0 : (double)samples,
+                            (double)in->inert};
+    for (int c = 0; c < NCOL; c++)
+      col[(size_t)c * n + k] = v[c];
+  }
+  static const struct {
+    const char *name, *units, *desc;
+  } cols[NCOL] = {
+      {"x0", "m", "axial start from the burst point"},
+      {"x1", "m", "axial end"},
+      {"r_out0", "m", "outer radius at x0"},
+      {"r_out1", "m", "outer radius at x1"},
+      {"r_in0", "m", "inner radius at x0"},
+      {"r_in1", "m", "inner radius at x1"},
+      {"casing_mass", "kg", "casing (metal) mass"},
+      {"charge_mass", "kg", "explosive mass"},
+      {"v0", "m/s", "Gurney cylinder speed"},
+      {"taylor_angle", "degrees", "Taylor angle, sin(delta) = V0 / 2D"},
+      {"mu", "kg", "Mott scale mass (0: mass table)"},
+      {"count", "1", "real fragments per event between m_min and m_max"},
+      {"samples", "1", "simulated fragments (0: inert)"},
+      {"inert", "1", "1 if the segment has no explosive"},
+  };
+  for (int c = 0; c < NCOL && st == FZ_OK; c++)
+    st = fz_h5_vec(g, cols[c].name, col + (size_t)c * n, (size_t)n, cols[c].units, cols[c].desc,
+                   err);
+  free(col);
+  H5Gclose(g);
+  return st;
+}
+
+static fz_status write_fragments(hid_t root, const run_ctx *r, fz_error *err) {
+  hid_t g;
+  fz_status st = fz_h5_group(root, "fragments", &g, err);
+  if (st != FZ_OK)
+    return st;
+  const size_t n = r->n;
+  double *col = malloc((n ? n : 1) * sizeof *col);
+  int *icol = malloc((n ? n : 1) * sizeof *icol);
+  if (!col || !icol)
+    st = fz_error_set(err, FZ_ENOMEM, "out of memory writing /fragments");
+  if (st == FZ_OK) {
+    for (size_t i = 0; i < n; i++)
+      icol[i] = r->rows[i].segment;
+    st = fz_h5_ivec(g, "segment", icol, n, "1", "segment index", err);
+  }
+  if (st == FZ_OK) {
+    for (size_t i = 0; i < n; i++)
+      col[i] = (double)r->rows[i].index;
+    st = fz_h5_vec(g, "index", col, n, "1", "fragment index within its segment", err);
+  }
+  for (int c = 0; c < FR_N && st == FZ_OK; c++) {
+    for (size_t i = 0; i < n; i++)
+      col[i] = r->rows[i].v[c];
+    st = fz_h5_vec(g, frag_cols[c].name, col, n, frag_cols[c].units, frag_cols[c].desc, err);
+  }
+  if (st == FZ_OK) {
+    for (size_t i = 0; i < n; i++)
+      icol[i] = r->rows[i].status;
+    st = fz_h5_ivec(g, "status", icol, n, "1", "how the flight ended: 0 ground, 1 t_max, 2 failed",
+                    err);
+  }
+  free(col);
+  free(icol);
+  H5Gclose(g);
+  return st;
+}
+
+static fz_status write_zone_file(const char *path, const fz_config *cfg, const char *command,
+                                 const scenario *sc, const fz_sampler *smp, const fz_zone_output *z,
+                                 const fz_farm_stats *fs, const run_ctx *r, fz_error *err) {
+  fz_h5_file h5;
+  fz_status st = fz_h5_create(&h5, path, err);
+  if (st != FZ_OK)
+    return st;
+  hid_t f = h5.file;
+  if ((st = fz_h5_root_attrs(&h5, fz_config_text(cfg), command, err)) == FZ_OK &&
+      (st = fz_h5_attr_long(f, "/", "seed", (long long)sc->seed, err)) == FZ_OK &&
+      (st = fz_h5_attr_long(f, "/", "samples", sc->fo.samples, err)) == FZ_OK &&
+      (st = fz_h5_attr_long(f, "/", "threads", fs->threads, err)) == FZ_OK &&
+      (st = fz_h5_attr_double(f, "/", "wall_s", fs->wall_s, err)) == FZ_OK &&
+      (st = fz_h5_attr_double(f, "/", "flights_per_s", fs->flights_per_s, err)) == FZ_OK &&
+      (st = write_grids(f, z, err)) == FZ_OK &&
+      (st = write_metrics(f, &z->metrics, fs, err)) == FZ_OK &&
+      (st = write_segments(f, smp, sc->fo.samples, err)) == FZ_OK && sc->fragments_table)
+    st = write_fragments(f, r, err);
+  if (st != FZ_OK) {
+    fz_h5_abort(&h5);
+    return st;
+  }
+  return fz_h5_commit(&h5, err);
+}
+
+/* ------------------------------------------------------------------ */
+/* report                                                              */
+/* ------------------------------------------------------------------ */
+
+typedef struct {
+  FILE *out;
+  int json;
+  int n;
+} report_ctx;
+
+static int attr_double(hid_t obj, const char *name, double *v) {
+  if (H5Aexists(obj, name) <= 0)
+    return 0;
+  hid_t a = H5Aopen(obj, name, H5P_DEFAULT);
+  if (a < 0)
+    return 0;
+  herr_t rc = H5Aread(a, H5T_NATIVE_DOUBLE, v);
+  H5Aclose(a);
+  return rc >= 0;
+}
+
+/* Print one /metrics dataset: a scalar with its se (and beyond_grid), or a 1-D list. */
+static herr_t report_one(hid_t g, const char *name, const H5L_info_t *info, void *user) {
+  (void)info;
+  report_ctx *rc = user;
+  hid_t ds = H5Dopen2(g, name, H5P_DEFAULT);
+  if (ds < 0)
+    return 0;
+  hid_t type = H5Dget_type(ds), space = H5Dget_space(ds);
+  const int rank = space >= 0 ? H5Sget_simple_extent_ndims(space) : -1;
+  hsize_t n = 1;
+  if (rank == 1)
+    H5Sget_simple_extent_dims(space, &n, NULL);
+  const H5T_class_t cls = type >= 0 ? H5Tget_class(type) : H5T_NO_CLASS;
+  FILE *f = rc->out;
+  if (rc->json)
+    fprintf(f, "%s\n    ", rc->n++ ? "," : "");
+  if (rank == 0 && (cls == H5T_FLOAT || cls == H5T_INTEGER)) {
+    double v = NAN, se = NAN, bg = NAN;
+    H5Dread(ds, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, &v);
+    int has_se = attr_double(ds, "se", &se);
+    int has_bg = attr_double(ds, "beyond_grid", &bg);
+    if (rc->json) {
+      fz_json_str(f, name);
+      fputs(": {\"value\": ", f);
+      fz_json_num(f, v);
+      fputs(", \"se\": ", f);
+      fz_json_num(f, has_se ? se : NAN);
+      if (has_bg)
+        fprintf(f, ", \"beyond_grid\": %s", bg != 0 ? "true" : "false");
+      fputc('}', f);
+    } else {
+      fprintf(f, "  %-24s %14.6g", name, v);
+      if (has_se && isfinite(se))
+        fprintf(f, " +- %-12.4g", se);
+      else
+        fprintf(f, "    %-12s", "");
+      if (has_bg && bg != 0)
+        fputs(" (beyond the grid: criterion met at its edge)", f);
+      fputc('\n', f);
+    }
+  } else if (rank == 1 && cls == H5T_STRING) {
+    char **s = calloc(n ? n : 1, sizeof *s);
+    hid_t mt = H5Tcopy(H5T_C_S1);
+    H5Tset_size(mt, H5T_VARIABLE);
+    int ok = s && (n == 0 || H5Dread(ds, mt, H5S_ALL, H5S_ALL, H5P_DEFAULT, s) >= 0);
+    if (rc->json) {
+      fz_json_str(f, name);
+      fputs(": [", f);
+    } else {
+      fprintf(f, "  %-24s ", name);
+    }
+    for (hsize_t i = 0; ok && i < n; i++) {
+      if (rc->json) {
+        fputs(i ? ", " : "", f);
+        fz_json_str(f, s[i] ? s[i] : "");
+      } else {
+        fprintf(f, "%s%s", i ? ", " : "", s[i] ? s[i] : "");
+      }
+    }
+    fputs(rc->json ? "]" : (n ? "\n" : "none\n"), f);
+    if (ok && n > 0) {
+      H5Dvlen_reclaim(mt, space, H5P_DEFAULT, s);
+    }
+    H5Tclose(mt);
+    free(s);
+  } else if (rank == 1) {
+    double *v = malloc((n ? n : 1) * sizeof *v);
+    int ok = v && (n == 0 || H5Dread(ds, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, v) >= 0);
+    if (rc->json) {
+      fz_json_str(f, name);
+      fputs(": ", f);
+      if (ok)
+        fz_json_vec(f, v, (int)n);
+      else
+        fputs("null", f);
+    } else {
+      fprintf(f, "  %-24s ", name);
+      for (hsize_t i = 0; ok && i < n; i++)
+        fprintf(f, "%s%.6g", i ? ", " : "", v[i]);
+      fputs(n ? "\n" : "none\n", f);
+    }
+    free(v);
+  } else if (rc->json) {
+    fz_json_str(f, name);
+    fputs(": null", f);
+  }
+  if (type >= 0)
+    H5Tclose(type);
+  if (space >= 0)
+    H5Sclose(space);
+  H5Dclose(ds);
+  return 0;
+}
+
+static int root_attr_double(hid_t file, const char *name, double *v) {
+  hid_t root = H5Gopen2(file, "/", H5P_DEFAULT);
+  if (root < 0)
+    return 0;
+  int ok = attr_double(root, name, v);
+  H5Gclose(root);
+  return ok;
+}
+
+/* Print the report of path; FZ_EINPUT (exit 2) for a missing or non-fragzone file. */
+static fz_status print_report(const char *path, int json, FILE *out, fz_error *err) {
+  H5Eset_auto2(H5E_DEFAULT, NULL, NULL);
+  if (access(path, R_OK) != 0)
+    return fz_error_set(err, FZ_EINPUT, "%s: cannot read the file: %s", path, strerror(errno));
+  if (H5Fis_hdf5(path) <= 0)
+    return fz_error_set(err, FZ_EINPUT, "%s: not an HDF5 file (expected a fragzone hazard output)",
+                        path);
+  hid_t file = H5Fopen(path, H5F_ACC_RDONLY, H5P_DEFAULT);
+  if (file < 0)
+    return fz_error_set(err, FZ_EINPUT, "%s: cannot open the HDF5 file", path);
+  if (H5Aexists_by_name(file, "/", "fragzone_version", H5P_DEFAULT) <= 0 ||
+      H5Lexists(file, "metrics", H5P_DEFAULT) <= 0) {
+    H5Fclose(file);
+    return fz_error_set(err, FZ_EINPUT,
+                        "%s: not a fragzone hazard file (no fragzone_version attribute or no "
+                        "/metrics group; made by 'fragzone hazard'?)",
+                        path);
+  }
+  hid_t g = H5Gopen2(file, "metrics", H5P_DEFAULT);
+  if (g < 0) {
+    H5Fclose(file);
+    return fz_error_set(err, FZ_EINPUT, "%s: cannot open /metrics", path);
+  }
+  double wall = NAN, fps = NAN, threads = NAN, seed = NAN, samples = NAN;
+  root_attr_double(file, "wall_s", &wall);
+  root_attr_double(file, "flights_per_s", &fps);
+  root_attr_double(file, "threads", &threads);
+  root_attr_double(file, "seed", &seed);
+  root_attr_double(file, "samples", &samples);
+  report_ctx rc = {.out = out, .json = json, .n = 0};
+  if (json) {
+    fputs("{\"file\": ", out);
+    fz_json_str(out, path);
+    fputs(", \"wall_s\": ", out);
+    fz_json_num(out, wall);
+    fputs(", \"flights_per_s\": ", out);
+    fz_json_num(out, fps);
+    fputs(", \"threads\": ", out);
+    fz_json_num(out, threads);
+    fputs(", \"seed\": ", out);
+    fz_json_num(out, seed);
+    fputs(", \"samples\": ", out);
+    fz_json_num(out, samples);
+    fputs(",\n  \"metrics\": {", out);
+  } else {
+    fprintf(out, "fragzone report: %s\n", path);
+    fprintf(out, "  %-24s %14.0f (seed %.0f, %.0f samples per segment)\n", "threads", threads, seed,
+            samples);
+    fprintf(out, "  %-24s %14.3f s (%.1f flights/s)\n", "wall time", wall, fps);
+  }
+  hsize_t idx = 0;
+  herr_t it = H5Literate(g, H5_INDEX_NAME, H5_ITER_INC, &idx, report_one, &rc);
+  if (json)
+    fputs("\n  }\n}\n", out);
+  H5Gclose(g);
+  H5Fclose(file);
+  if (it < 0)
+    return fz_error_set(err, FZ_EIO, "%s: error reading /metrics", path);
+  return FZ_OK;
+}
+
+int fz_cmd_report(int argc, char **argv) {
+  const char *path = NULL;
+  int json = 0;
+  for (int i = 1; i < argc; i++) {
+    if (strcmp(argv[i], "--help") == 0 || strcmp(argv[i], "-h") == 0) {
+      fputs(report_help, stdout);
+      return FZ_EXIT_OK;
+    }
+    if (strcmp(argv[i], "--json") == 0)
+      json = 1;
+    else if (argv[i][0] == '-' && argv[i][1] != '\0')
+      return fz_cli_usage_error("report", "unknown option '%s'", argv[i]);
+    else if (path)
+      return fz_cli_usage_error("report", "unexpected argument '%s' (one file only)", argv[i]);
+    else
+      path = argv[i];
+  }
+  if (!path)
+    return fz_cli_usage_error("report", "missing ZONE.h5 (a file written by 'fragzone hazard')");
+  fz_error err;
+  fz_status st = print_report(path, json, stdout, &err);
+  if (st != FZ_OK)
+    return fz_cli_fail(st, &err);
+  return FZ_EXIT_OK;
+}
+
+/* ------------------------------------------------------------------ */
+/* hazard                                                              */
+/* ------------------------------------------------------------------ */
+
+static void print_summary(const char *h5, const fz_farm_stats *fs, const fz_zone_metrics *m) {
+  fprintf(stderr,
+          "fragzone hazard: %ld flights (%ld failed, %ld at t_max) in %.2f s on %d thread%s "
+          "(%.0f flights/s); HFD %.1f +- %.1f m%s, lethal radius %.1f +- %.1f m%s, max range "
+          "%.0f m -> %s\n",
+          fs->flights, fs->failed, fs->tmax, fs->wall_s, fs->threads, fs->threads == 1 ? "" : "s",
+          fs->flights_per_s, m->hfd_ground_m.value, m->hfd_ground_m.se,
+          m->hfd_ground_m.beyond_grid ? " (beyond the grid)" : "", m->lethal_radius_m.value,
+          m->lethal_radius_m.se, m->lethal_radius_m.beyond_grid ? " (beyond the grid)" : "",
+          m->max_range_m.value, h5);
+  for (int i = 0; i < fs->n_reasons; i++)
+    fprintf(stderr, "fragzone hazard: %ld flight%s failed with %s (first: %s)\n",
+            fs->reasons[i].count, fs->reasons[i].count == 1 ? "" : "s", fs->reasons[i].name,
+            fs->reasons[i].first);
+}
+
+int fz_cmd_hazard(int argc, char **argv, const char *command_line) {
+  hazard_args *a = malloc(sizeof *a);
+  if (!a) {
+    fputs("fragzone hazard: out of memory\n", stderr);
+    return FZ_EXIT_RUNTIME;
+  }
+  int exit_code = parse_hazard_args(argc, argv, a);
+  if (exit_code >= 0) {
+    free(a);
+    return exit_code;
+  }
+  exit_code = FZ_EXIT_OK;
+  fz_error err;
+  fz_config *cfg = NULL;
+  scenario *sc = calloc(1, sizeof *sc);
+  fz_sampler *smp = NULL;
+  fz_zone *zone = NULL;
+  run_ctx rctx = {0};
+  fz_status st = sc ? fz_config_load_schema(a->config, hazard_schemas(), a->ov, a->n_ov, &cfg, &err)
+                    : fz_error_set(&err, FZ_ENOMEM, "out of memory");
+  if (st == FZ_OK)
+    st = build_scenario(cfg, sc, &err);
+  if (st == FZ_OK && !(smp = fz_sampler_create(&sc->mun, &sc->fo, sc->seed, &err))) {
+    fz_error lerr = err;
+    st = strncmp(lerr.msg, "segment[", 8) == 0
+             ? segment_lib_error(cfg, lerr.msg, &err)
+             : fz_error_set(&err, FZ_EINPUT, "%s: %s", fz_config_path(cfg), lerr.msg);
+  }
+  if (st == FZ_OK && !(zone = fz_zone_create(&sc->zo, &err)))
+    st = FZ_ENOMEM;
+  if (st != FZ_OK) {
+    exit_code = fz_cli_fail(st, &err);
+    goto done;
+  }
+  rctx.tty = isatty(2);
+  rctx.keep = sc->fragments_table;
+  fz_farm_stats fs;
+  st = fz_farm_run(smp, &sc->zo, zone, &sc->farm, on_record, on_progress, &rctx, &fs, &err);
+  if (rctx.tty && fs.flights < fz_farm_fragments(smp, sc->fo.samples))
+    fputc('\n', stderr);
+  if (rctx.oom)
+    st = fz_error_set(&err, FZ_ENOMEM, "out of memory keeping the /fragments rows (%zu flights)",
+                      rctx.n);
+  if (st != FZ_OK) {
+    if (st == FZ_EINPUT) {
+      /* found before any flight (the launch geometry) or a bad fragment: the scenario's fault */
+      fz_error lerr = err;
+      fz_error_set(&err, FZ_EINPUT, "%s: %s", fz_config_path(cfg), lerr.msg);
+    }
+    exit_code = fz_cli_fail(st, &err);
+    goto done;
+  }
+  fz_zone_output zout;
+  if ((st = fz_zone_finish(zone, &zout, &err)) != FZ_OK ||
+      (st = write_zone_file(a->h5, cfg, command_line, sc, smp, &zout, &fs, &rctx, &err)) != FZ_OK) {
+    exit_code = fz_cli_fail(st, &err);
+    goto done;
+  }
+  print_summary(a->h5, &fs, &zout.metrics);
+  if (a->json && (st = print_report(a->h5, 1, stdout, &err)) != FZ_OK)
+    exit_code = fz_cli_fail(st, &err);
+done:
+  free(rctx.rows);
+  fz_zone_free(zone);
+  fz_sampler_free(smp);
+  if (sc) {
+    scenario_free(sc);
+    free(sc);
+  }
+  fz_config_free(cfg);
+  free(a);
+  return exit_code;
+}

@@ -1,0 +1,468 @@
+/*
+ * test_hazard_cli.c -- `fragzone hazard` and `fragzone report` as a user meets
+ * them: the same file content for 1 and 2 threads, bad scenarios that exit 2
+ * naming the file, line and key with nothing written, every /metrics key in
+ * report --json, and a forced solver failure counted while the run completes.
+ * Runs $FZ_PROG (set by `make test`) with fork/exec.
+ *
+ * The scenario is tiny: a weak explosive (V0 near 150 m/s), no spin, 16
+ * samples, so a run is a fraction of a second.
+ */
+#include <criterion/criterion.h>
+
+#include <hdf5.h>
+#include <hdf5_hl.h>
+
+#include <dirent.h>
+#include <fcntl.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+static char tmpdir[256];
+
+static void make_tmpdir(void) {
+  snprintf(tmpdir, sizeof tmpdir, "/tmp/fz_hazard_XXXXXX");
+  cr_assert_not_null(mkdtemp(tmpdir), "mkdtemp failed");
+}
+
+static void remove_tmpdir(void) {
+  DIR *d = tmpdir[0] ? opendir(tmpdir) : NULL;
+  if (!d)
+    return;
+  struct dirent *e;
+  while ((e = readdir(d)) != NULL) {
+    char p[600];
+    if (strcmp(e->d_name, ".") == 0 || strcmp(e->d_name, "..") == 0)
+      continue;
+    snprintf(p, sizeof p, "%s/%s", tmpdir, e->d_name);
+    remove(p);
+  }
+  closedir(d);
+  rmdir(tmpdir);
+}
+
+TestSuite(hazard_cli, .init = make_tmpdir, .fini = remove_tmpdir);
+
+static const char *tmp(const char *name) {
+  static char bufs[8][512];
+  static int next = 0;
+  char *b = bufs[next++ % 8];
+  snprintf(b, 512, "%s/%s", tmpdir, name);
+  return b;
+}
+
+static void write_file(const char *path, const char *text) {
+  FILE *f = fopen(path, "w");
+  cr_assert_not_null(f, "cannot write %s", path);
+  fputs(text, f);
+  cr_assert_eq(fclose(f), 0);
+}
+
+static char *read_file(const char *path) {
+  FILE *f = fopen(path, "r");
+  if (!f)
+    return NULL;
+  size_t cap = 4096, n = 0, k;
+  char *s = malloc(cap);
+  cr_assert_not_null(s);
+  while ((k = fread(s + n, 1, cap - n - 1, f)) > 0) {
+    n += k;
+    if (n + 1 >= cap) {
+      cap *= 2;
+      s = realloc(s, cap);
+      cr_assert_not_null(s);
+    }
+  }
+  s[n] = '\0';
+  fclose(f);
+  return s;
+}
+
+typedef struct {
+  int status;
+  char *out, *err;
+} run_result;
+
+/* Run $FZ_PROG with the arguments (NULL-terminated) in the temporary directory. */
+static run_result run(const char *arg0, ...) {
+  const char *prog = getenv("FZ_PROG");
+  cr_assert_not_null(prog, "FZ_PROG is not set (run the tests with make test)");
+  const char *argv[64];
+  int n = 0;
+  argv[n++] = prog;
+  va_list ap;
+  va_start(ap, arg0);
+  for (const char *a = arg0; a && n < 63; a = va_arg(ap, const char *))
+    argv[n++] = a;
+  va_end(ap);
+  argv[n] = NULL;
+  char out_path[600], err_path[600];
+  snprintf(out_path, sizeof out_path, "%s/.stdout", tmpdir);
+  snprintf(err_path, sizeof err_path, "%s/.stderr", tmpdir);
+  fflush(NULL);
+  pid_t pid = fork();
+  cr_assert(pid >= 0, "fork failed");
+  if (pid == 0) {
+    int fo = open(out_path, O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    int fe = open(err_path, O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    if (fo < 0 || fe < 0 || dup2(fo, 1) < 0 || dup2(fe, 2) < 0 || chdir(tmpdir) != 0)
+      _exit(127);
+    execv(prog, (char *const *)argv);
+    _exit(127);
+  }
+  int ws;
+  cr_assert_eq(waitpid(pid, &ws, 0), pid);
+  run_result r = {.status = WIFEXITED(ws) ? WEXITSTATUS(ws) : -1,
+                  .out = read_file(out_path),
+                  .err = read_file(err_path)};
+  cr_assert_not_null(r.out);
+  cr_assert_not_null(r.err);
+  remove(out_path);
+  remove(err_path);
+  return r;
+}
+
+static void run_free(run_result *r) {
+  free(r->out);
+  free(r->err);
+}
+
+/* A 60 x 100 mm cylinder 1 m up with a weak explicit explosive; {MORE} is replaced. */
+static const char base_cfg[] =
+    "munition = { burst = [0.0, 0.0, 1.0]; initiation = \"nose\"; };\n"
+    "explosive = { gurney = 300.0; detonation = 6900.0; density = 1630.0; mott_b = 3.7; };\n"
+    "segments = (\n"
+    "  { x0_mm = -50.0; x1_mm = 0.0; d_out_mm = [60.0, 60.0]; t_wall_mm = 5.0; },\n"
+    "  { x0_mm = 0.0; x1_mm = 50.0; d_out_mm = [60.0, 60.0]; t_wall_mm = 5.0; }\n"
+    ");\n"
+    "fragments = { m_min_g = 0.1; m_max_g = 50.0; strata = 4; omega_max_rev_s = 0.0; };\n"
+    "simulation = { samples = 16; seed = 3; block = 8; };\n"
+    "zone = { half_extent = 60.0; cell = 2.0; dr = 2.0; n_r = 40; groups = 4; };\n";
+
+static const char *cfg(const char *name, const char *extra) {
+  const char *p = tmp(name);
+  char *text = malloc(sizeof base_cfg + strlen(extra) + 1);
+  cr_assert_not_null(text);
+  strcpy(text, base_cfg);
+  strcat(text, extra);
+  write_file(p, text);
+  free(text);
+  return p;
+}
+
+/* ------------------------------------------------------------------ */
+/* Reading the HDF5 file                                               */
+/* ------------------------------------------------------------------ */
+
+typedef struct {
+  hid_t other;
+  int n, differ;
+  char first[256];
+} cmp_ctx;
+
+/* Compare one dataset of the visited file with the same path in ctx->other, bitwise. */
+static herr_t cmp_one(hid_t obj, const char *name, const H5O_info_t *info, void *user) {
+  cmp_ctx *c = user;
+  if (info->type != H5O_TYPE_DATASET)
+    return 0;
+  if (strncmp(name, "grids", 5) && strncmp(name, "profiles", 8) && strncmp(name, "metrics", 7) &&
+      strncmp(name, "segments", 8))
+    return 0;
+  hid_t a = H5Dopen2(obj, name, H5P_DEFAULT), b = H5Dopen2(c->other, name, H5P_DEFAULT);
+  c->n++;
+  int same = a >= 0 && b >= 0;
+  if (same) {
+    hid_t ta = H5Dget_type(a);
+    hsize_t sa = H5Dget_storage_size(a), sb = H5Dget_storage_size(b);
+    if (H5Tget_class(ta) == H5T_STRING) {
+      same = sa == sb; /* names of failures: none here */
+    } else if (sa != sb) {
+      same = 0;
+    } else if (sa > 0) {
+      char *ba = malloc(sa), *bb = malloc(sb);
+      hid_t mt = H5Tget_native_type(ta, H5T_DIR_ASCEND);
+      same = ba && bb && H5Dread(a, mt, H5S_ALL, H5S_ALL, H5P_DEFAULT, ba) >= 0 &&
+             H5Dread(b, mt, H5S_ALL, H5S_ALL, H5P_DEFAULT, bb) >= 0 && memcmp(ba, bb, sa) == 0;
+      H5Tclose(mt);
+      free(ba);
+      free(bb);
+    }
+    H5Tclose(ta);
+  }
+  if (!same && !c->differ++)
+    snprintf(c->first, sizeof c->first, "%s", name);
+  if (a >= 0)
+    H5Dclose(a);
+  if (b >= 0)
+    H5Dclose(b);
+  return 0;
+}
+
+static double metric(const char *file, const char *name) {
+  hid_t f = H5Fopen(file, H5F_ACC_RDONLY, H5P_DEFAULT);
+  cr_assert(f >= 0, "cannot open %s", file);
+  double v = NAN;
+  char path[128];
+  snprintf(path, sizeof path, "/metrics/%s", name);
+  cr_assert(H5LTread_dataset_double(f, path, &v) >= 0, "no %s in %s", path, file);
+  H5Fclose(f);
+  return v;
+}
+
+/* ------------------------------------------------------------------ */
+/* Tests                                                               */
+/* ------------------------------------------------------------------ */
+
+Test(hazard_cli, same_file_content_for_1_and_2_threads) {
+  const char *c = cfg("s.cfg", "");
+  run_result r1 = run("hazard", c, "-o", "t1.h5", "--threads", "1", NULL);
+  cr_assert_eq(r1.status, 0, "stderr: %s", r1.err);
+  run_result r2 = run("hazard", c, "-o", "t2.h5", "--threads", "2", NULL);
+  cr_assert_eq(r2.status, 0, "stderr: %s", r2.err);
+  H5Eset_auto2(H5E_DEFAULT, NULL, NULL);
+  hid_t a = H5Fopen(tmp("t1.h5"), H5F_ACC_RDONLY, H5P_DEFAULT);
+  hid_t b = H5Fopen(tmp("t2.h5"), H5F_ACC_RDONLY, H5P_DEFAULT);
+  cr_assert(a >= 0 && b >= 0);
+  cmp_ctx ctx = {.other = b};
+  cr_assert(H5Ovisit(a, H5_INDEX_NAME, H5_ITER_INC, cmp_one, &ctx) >= 0);
+  cr_expect(ctx.n > 40, "only %d datasets compared", ctx.n);
+  cr_expect_eq(ctx.differ, 0, "%d datasets differ between 1 and 2 threads, first %s", ctx.differ,
+               ctx.first);
+  long long t1 = 0, t2 = 0;
+  H5LTget_attribute_long_long(a, "/", "threads", &t1);
+  H5LTget_attribute_long_long(b, "/", "threads", &t2);
+  cr_expect(t1 == 1 && t2 == 2, "threads attributes %lld and %lld", t1, t2);
+  H5Fclose(a);
+  H5Fclose(b);
+  /* the summary line names the flights, the failures and the metrics */
+  cr_expect(strstr(r1.err, "32 flights (0 failed") != NULL, "summary: %s", r1.err);
+  cr_expect(strstr(r1.err, "HFD") != NULL && strstr(r1.err, "lethal radius") != NULL);
+  run_free(&r1);
+  run_free(&r2);
+}
+
+Test(hazard_cli, the_grids_hold_every_fragment_that_landed_inside_them) {
+  const char *c = cfg("g.cfg", "");
+  run_result r = run("hazard", c, "-o", "g.h5", "--fragments", NULL);
+  cr_assert_eq(r.status, 0, "stderr: %s", r.err);
+  hid_t f = H5Fopen(tmp("g.h5"), H5F_ACC_RDONLY, H5P_DEFAULT);
+  cr_assert(f >= 0);
+  hsize_t dims[2];
+  H5T_class_t cls;
+  size_t sz;
+  cr_assert(H5LTget_dataset_info(f, "/grids/cartesian/density_all", dims, &cls, &sz) >= 0);
+  const size_t ny = dims[0], nx = dims[1];
+  double *d = malloc(nx * ny * sizeof *d), *xe = malloc((nx + 1) * sizeof *xe),
+         *ye = malloc((ny + 1) * sizeof *ye);
+  cr_assert(d && xe && ye);
+  cr_assert(H5LTread_dataset_double(f, "/grids/cartesian/density_all", d) >= 0);
+  cr_assert(H5LTread_dataset_double(f, "/grids/cartesian/x_edges", xe) >= 0);
+  cr_assert(H5LTread_dataset_double(f, "/grids/cartesian/y_edges", ye) >= 0);
+  cr_assert(H5LTget_dataset_info(f, "/fragments/weight", dims, &cls, &sz) >= 0);
+  const size_t n = dims[0];
+  cr_assert_eq(n, 32);
+  double *w = malloc(n * sizeof *w), *x = malloc(n * sizeof *x), *y = malloc(n * sizeof *y);
+  int *status = malloc(n * sizeof *status);
+  cr_assert(w && x && y && status);
+  cr_assert(H5LTread_dataset_double(f, "/fragments/weight", w) >= 0);
+  cr_assert(H5LTread_dataset_double(f, "/fragments/impact_x", x) >= 0);
+  cr_assert(H5LTread_dataset_double(f, "/fragments/impact_y", y) >= 0);
+  cr_assert(H5LTread_dataset_int(f, "/fragments/status", status) >= 0);
+  double inside = 0, grid = 0;
+  for (size_t i = 0; i < n; i++)
+    if (status[i] == 0 && x[i] >= xe[0] && x[i] < xe[nx] && y[i] >= ye[0] && y[i] < ye[ny])
+      inside += w[i];
+  const double cell = (xe[1] - xe[0]) * (ye[1] - ye[0]);
+  for (size_t i = 0; i < nx * ny; i++)
+    grid += d[i] * cell;
+  cr_assert(inside > 0);
+  /* the file's doubles are the accumulator's: only the sums' rounding differs */
+  cr_expect(fabs(grid - inside) <= 1e-9 * inside, "grid %.12g, landed inside %.12g", grid, inside);
+  H5Fclose(f);
+  free(d);
+  free(xe);
+  free(ye);
+  free(w);
+  free(x);
+  free(y);
+  free(status);
+  run_free(&r);
+}
+
+Test(hazard_cli, report_json_has_every_metrics_key) {
+  const char *c = cfg("r.cfg", "");
+  run_result r = run("hazard", c, "-o", "r.h5", NULL);
+  cr_assert_eq(r.status, 0, "stderr: %s", r.err);
+  run_result j = run("report", "r.h5", "--json", NULL);
+  cr_assert_eq(j.status, 0, "stderr: %s", j.err);
+  static const char *const keys[] = {
+      "hfd_ground_m",           "hfd_ground_sector_m", "hfd_target_m",  "lethal_radius_m",
+      "lethal_radius_sector_m", "lethal_area_m2",      "max_range_m",   "range_q99_m",
+      "range_q999_m",           "fragments_real",      "flights",       "flights_failed",
+      "flights_tmax",           "failure_reasons",     "failure_counts"};
+  for (size_t i = 0; i < sizeof keys / sizeof keys[0]; i++) {
+    char pat[96];
+    snprintf(pat, sizeof pat, "\"%s\": ", keys[i]);
+    cr_expect(strstr(j.out, pat) != NULL, "report --json has no %s: %s", keys[i], j.out);
+  }
+  /* every dataset of /metrics, whatever is added later */
+  hid_t f = H5Fopen(tmp("r.h5"), H5F_ACC_RDONLY, H5P_DEFAULT);
+  hid_t g = H5Gopen2(f, "metrics", H5P_DEFAULT);
+  hsize_t n = 0;
+  cr_assert(H5Gget_num_objs(g, &n) >= 0);
+  for (hsize_t i = 0; i < n; i++) {
+    char name[96], pat[112];
+    cr_assert(H5Gget_objname_by_idx(g, i, name, sizeof name) > 0);
+    snprintf(pat, sizeof pat, "\"%s\": ", name);
+    cr_expect(strstr(j.out, pat) != NULL, "report --json has no /metrics/%s", name);
+  }
+  H5Gclose(g);
+  H5Fclose(f);
+  cr_expect(strstr(j.out, "\"max_range_m\": {\"value\": ") != NULL);
+  cr_expect(strstr(j.out, "\"se\": null") != NULL, "NaN standard errors are null");
+  run_free(&j);
+  run_free(&r);
+  run_result t = run("report", "r.h5", NULL);
+  cr_assert_eq(t.status, 0);
+  cr_expect(strstr(t.out, "hfd_ground_m") != NULL && strstr(t.out, "+-") != NULL, "%s", t.out);
+  run_free(&t);
+}
+
+Test(hazard_cli, a_forced_solver_failure_is_counted_and_the_run_completes) {
+  const char *c = cfg("f.cfg", "");
+  run_result r = run("hazard", c, "-o", "f.h5", "--set", "solver.max_steps=5", NULL);
+  cr_assert_eq(r.status, 0, "stderr: %s", r.err);
+  cr_expect(strstr(r.err, "32 failed") != NULL, "summary: %s", r.err);
+  cr_expect(strstr(r.err, "failed with CV_") != NULL, "the reason is named: %s", r.err);
+  cr_expect_eq(metric(tmp("f.h5"), "flights_failed"), 32);
+  cr_expect_eq(metric(tmp("f.h5"), "flights"), 32);
+  run_result j = run("report", "f.h5", "--json", NULL);
+  cr_assert_eq(j.status, 0);
+  cr_expect(strstr(j.out, "\"failure_reasons\": [\"CV_") != NULL, "%s", j.out);
+  run_free(&j);
+  run_free(&r);
+}
+
+/* One bad scenario: exit 2, the message has each of the needles, and no file. */
+static void expect_bad(const char *name, const char *extra, const char *const *needles) {
+  const char *c = cfg(name, extra);
+  run_result r = run("hazard", c, "-o", "bad.h5", NULL);
+  cr_expect_eq(r.status, 2, "%s: status %d, stderr: %s", name, r.status, r.err);
+  for (const char *const *n = needles; *n; n++)
+    cr_expect(strstr(r.err, *n) != NULL, "%s: message lacks '%s': %s", name, *n, r.err);
+  cr_expect(access(tmp("bad.h5"), F_OK) != 0, "%s: a file was written", name);
+  run_free(&r);
+}
+
+Test(hazard_cli, bad_scenarios_exit_2_naming_the_file_line_and_key) {
+  /* later settings replace a group's earlier ones? no: libconfig refuses duplicates, so the
+   * bad value is given by a separate file for each case */
+  const char *a[] = {"x1.cfg:", "unknown group 'warhead'", NULL};
+  expect_bad("x1.cfg", "warhead = { mass = 1.0; };\n", a);
+  run_result r =
+      run("hazard", cfg("x2.cfg", ""), "-o", "bad.h5", "--set", "simulation.samples=0", NULL);
+  cr_expect_eq(r.status, 2);
+  cr_expect(strstr(r.err, "simulation.samples = 0") != NULL, "%s", r.err);
+  run_free(&r);
+  r = run("hazard", cfg("x3.cfg", ""), "-o", "bad.h5", "--set", "zone.e_crit=-5", NULL);
+  cr_expect_eq(r.status, 2);
+  cr_expect(strstr(r.err, "zone.e_crit = -5") != NULL, "%s", r.err);
+  run_free(&r);
+  r = run("hazard", cfg("x4.cfg", ""), "-o", "bad.h5", "--set", "segments.[1].t_wall_mm=-2", NULL);
+  cr_expect_eq(r.status, 2);
+  cr_expect(strstr(r.err, "segments.[1].t_wall_mm = -2") != NULL, "%s", r.err);
+  run_free(&r);
+  cr_expect(access(tmp("bad.h5"), F_OK) != 0);
+}
+
+Test(hazard_cli, bad_values_in_the_file_name_its_line) {
+  static const char unknown_expl[] =
+      "munition = { burst = [0.0, 0.0, 1.0]; };\n"
+      "explosive = { name = \"Dynamite\"; };\n"
+      "segments = ( { x0 = 0.0; x1 = 0.1; d_out = [0.06, 0.06]; t_wall = 0.005; } );\n";
+  write_file(tmp("e.cfg"), unknown_expl);
+  run_result r = run("hazard", "e.cfg", "-o", "bad.h5", NULL);
+  cr_expect_eq(r.status, 2);
+  cr_expect(strstr(r.err, "e.cfg:2") != NULL && strstr(r.err, "Dynamite") != NULL &&
+                strstr(r.err, "TNT") != NULL,
+            "unknown explosive: %s", r.err);
+  run_free(&r);
+  static const char neg_wall[] = "munition = { burst = [0.0, 0.0, 1.0]; };\n"
+                                 "segments = (\n"
+                                 "  { x0 = 0.0; x1 = 0.1; d_out = [0.06, 0.06];\n"
+                                 "    t_wall = -0.005; } );\n";
+  write_file(tmp("w.cfg"), neg_wall);
+  r = run("hazard", "w.cfg", "-o", "bad.h5", NULL);
+  cr_expect_eq(r.status, 2);
+  cr_expect(strstr(r.err, "w.cfg:4") != NULL && strstr(r.err, "segments.[0].t_wall = -0.005"),
+            "negative wall: %s", r.err);
+  run_free(&r);
+  static const char din[] = "munition = { burst = [0.0, 0.0, 1.0]; };\n"
+                            "segments = (\n"
+                            "  { x0 = 0.0; x1 = 0.1; d_out = [0.06, 0.06]; t_wall = 0.005; },\n"
+                            "  { x0 = 0.1; x1 = 0.2; d_out = [0.06, 0.06];\n"
+                            "    d_in = [0.07, 0.05]; } );\n";
+  write_file(tmp("d.cfg"), din);
+  r = run("hazard", "d.cfg", "-o", "bad.h5", NULL);
+  cr_expect_eq(r.status, 2);
+  cr_expect(strstr(r.err, "d.cfg:5") != NULL && strstr(r.err, "segments.[1]") != NULL &&
+                strstr(r.err, "d_in0") != NULL,
+            "d_in >= d_out: %s", r.err);
+  run_free(&r);
+  static const char tab[] = "munition = { burst = [0.0, 0.0, 1.0]; };\n"
+                            "segments = ( { x0 = 0.0; x1 = 0.1; d_out = [0.06, 0.06];\n"
+                            "  t_wall = 0.005; mass_table = \"m.csv\"; } );\n";
+  write_file(tmp("t.cfg"), tab);
+  write_file(tmp("m.csv"), "# arena test\nm_lo_g,m_hi_g,count\n0.1,1.0,100\n1.0,x,5\n");
+  r = run("hazard", "t.cfg", "-o", "bad.h5", NULL);
+  cr_expect_eq(r.status, 2);
+  cr_expect(strstr(r.err, "t.cfg:3") != NULL && strstr(r.err, "m.csv:4") != NULL,
+            "bad mass table: %s", r.err);
+  run_free(&r);
+  cr_expect(access(tmp("bad.h5"), F_OK) != 0);
+}
+
+Test(hazard_cli, a_mass_table_replaces_mott_and_its_count_is_the_weight) {
+  static const char tab[] =
+      "munition = { burst = [0.0, 0.0, 1.0]; };\n"
+      "explosive = { name = \"TNT\"; gurney = 300.0; };\n"
+      "segments = ( { x0 = 0.0; x1 = 0.1; d_out = [0.06, 0.06];\n"
+      "  t_wall = 0.005; mass_table = \"m.csv\"; } );\n"
+      "fragments = { m_min_g = 0.1; m_max_g = 10.0; strata = 2; omega_max_rev_s = 0.0; "
+      "};\n"
+      "simulation = { samples = 8; };\n"
+      "zone = { half_extent = 60.0; cell = 2.0; dr = 2.0; n_r = 40; "
+      "groups = 4; };\n";
+  write_file(tmp("mt.cfg"), tab);
+  write_file(tmp("m.csv"), "m_lo_g,m_hi_g,count\n0.1,1.0,100\n1.0,10.0,20\n");
+  run_result r = run("hazard", "mt.cfg", "-o", "mt.h5", NULL);
+  cr_assert_eq(r.status, 0, "%s", r.err);
+  /* the weights sum to the table's 120 fragments (to rounding) */
+  cr_expect(fabs(metric(tmp("mt.h5"), "fragments_real") - 120) < 1e-9, "fragments_real %.12g",
+            metric(tmp("mt.h5"), "fragments_real"));
+  run_free(&r);
+}
+
+Test(hazard_cli, usage_errors_and_report_on_a_foreign_file_exit_2) {
+  run_result r = run("hazard", cfg("u.cfg", ""), "--resume", NULL);
+  cr_expect_eq(r.status, 2);
+  cr_expect(strstr(r.err, "not implemented") != NULL, "%s", r.err);
+  run_free(&r);
+  r = run("report", "missing.h5", NULL);
+  cr_expect_eq(r.status, 2);
+  cr_expect(strstr(r.err, "missing.h5") != NULL, "%s", r.err);
+  run_free(&r);
+  write_file(tmp("plain.txt"), "not hdf5\n");
+  r = run("report", "plain.txt", NULL);
+  cr_expect_eq(r.status, 2);
+  cr_expect(strstr(r.err, "plain.txt") != NULL, "%s", r.err);
+  run_free(&r);
+  r = run("hazard", "--help", NULL);
+  cr_expect_eq(r.status, 0);
+  cr_expect(strstr(r.out, "--threads") != NULL);
+  run_free(&r);
+}
