@@ -136,8 +136,9 @@ def load(path):
             for name, ds in f[group].items():
                 if isinstance(ds, h5py.Dataset):
                     z[f"{group.split('/')[-1]}/{name}"] = np.asarray(ds[()], dtype=float)
+        # scalar datasets only: /metrics also holds the failure tally (1-D arrays)
         z["metrics"] = {k: Metric(ds) for k, ds in f["metrics"].items()
-                        if isinstance(ds, h5py.Dataset)}
+                        if isinstance(ds, h5py.Dataset) and ds.shape == ()}
         z["config"] = text_attr(f, "config")
         z["command"] = text_attr(f, "command")
         z["version"] = text_attr(f, "fragzone_version", "?")
