@@ -307,27 +307,27 @@ void fz_aero_spin_tensor(const double d[3], const double w[3], double S[9]) {
 #define FZ_ALPHA 0.4
 
 /* Automatic rule size from the flatness r = min/max semi-axis, measured with
- * bench/bench_aero.c (and finer c/a bands in the same way) against the
- * reference over random directions, shapes b/a in [0.2, 1] and spin ratios up
- * to 0.2. Worst force error in each band at spin ratio <= 0.05 / <= 0.2:
- *   c/a [0.05, 0.07) 20 x 40: 1.5e-5 / 6.1e-4     [0.07, 0.1) 16 x 32: 1.9e-5 / 1.1e-3
- *   c/a [0.1, 0.2)   12 x 24: 7.1e-5 / 5.4e-4     [0.2, 0.3)  10 x 20: 6.0e-6 / 3.0e-4
- *   c/a >= 0.3        8 x 16: 4.0e-6 / 5.0e-5
- * i.e. at least 9x below MODEL.md's 1e-3 / 1e-2 (moments: further below 1e-2 /
- * 3e-2). Below c/a = 0.05 (outside the requirement) larger rules keep the error
- * small. n_lambda = 2 n_mu: the azimuth circle is twice as long as the mu range. */
+ * bench/bench_aero.c against the reference over random directions, shapes
+ * b/a in [0.2, 1] and spin ratios up to 0.2 (its "fixed rules" table). Worst
+ * force (moment) error in each band at spin ratio <= 0.05 / <= 0.2:
+ *   c/a [0.05, 0.07) 16 x 32: 1.1e-4 (8.0e-5) / 1.6e-3 (6.3e-4)
+ *   c/a [0.07, 0.1)  16 x 32: 1.9e-5 (1.4e-5) / 1.1e-3 (1.0e-3)
+ *   c/a [0.1, 0.2)   12 x 24: 7.1e-5 (7.6e-5) / 5.4e-4 (5.4e-4)
+ *   c/a [0.2, 0.3)    8 x 16: 1.1e-4 (5.4e-5) / 8.1e-4 (3.6e-4)
+ *   c/a >= 0.3        8 x 16: 4.0e-6 (1.1e-5) / 5.0e-5 (8.4e-5)
+ * i.e. at least 6x below MODEL.md's 1e-3 / 1e-2 for the force and further below
+ * 1e-2 / 3e-2 for the moment: the smallest rule of the table with that margin,
+ * since the evaluation's cost is proportional to the node count. Below
+ * c/a = 0.05 (outside the requirement) larger rules keep the error small.
+ * n_lambda = 2 n_mu: the azimuth circle is twice as long as the mu range. */
 static void auto_rule(double r, int *n_mu, int *n_lambda) {
   int n;
-  if (r >= 0.3)
+  if (r >= 0.2)
     n = 8;
-  else if (r >= 0.2)
-    n = 10;
   else if (r >= 0.1)
     n = 12;
-  else if (r >= 0.07)
-    n = 16;
   else if (r >= 0.05)
-    n = 20;
+    n = 16;
   else if (r >= 0.035)
     n = 24;
   else
@@ -453,7 +453,10 @@ static void make_frame(const fz_aero *ae, const double V[3], const double om[3],
  * nodes, branch-free (max(0, h) = (h + |h|) / 2, exact) over structure-of-arrays
  * node tables. GCC vectorises it only without errno for sqrt (-fno-math-errno:
  * 1.5 to 2x faster, measured); a function attribute cannot switch that for a
- * builtin, so it is left to the build flags. */
+ * builtin, so it is left to the build flags. The loop is compiled three times
+ * (AVX-512, AVX2+FMA, baseline x86-64) and the loader picks the widest the CPU
+ * has: 1857 -> 1117 -> 850 ns per evaluation for c/a = 0.13 on this machine's
+ * EPYC (bench/bench_aero.c), same results to rounding. */
 typedef struct {
   double b[3], p[3], q[3]; /* m = b + p cos(lambda) + q sin(lambda) */
   double hmu;              /* g . m */
@@ -461,8 +464,14 @@ typedef struct {
   double pq[3], zq[3];     /* P^2 and D^(2 alpha - 2) */
 } row_args;
 
-static void pressure_row(const row_args *ra, int nl, const double *cl, const double *sl,
-                         double out[6]) {
+#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && !defined(FZ_NO_CLONES)
+#define FZ_SIMD_CLONES __attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default")))
+#else
+#define FZ_SIMD_CLONES
+#endif
+
+FZ_SIMD_CLONES static void pressure_row(const row_args *ra, int nl, const double *cl,
+                                        const double *sl, double out[6]) {
   const double b0 = ra->b[0], b1 = ra->b[1], b2 = ra->b[2];
   const double p0 = ra->p[0], p1 = ra->p[1], p2 = ra->p[2];
   const double q0 = ra->q[0], q1 = ra->q[1], q2 = ra->q[2];
