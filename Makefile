@@ -4,7 +4,8 @@
 #   make test SAN=1 the same under AddressSanitizer + UBSan (separate build tree)
 #   make lint       clang-format check and cppcheck
 #   make bench      benchmarks (figures on stdout)
-#   make demo       the paper's elevation sweep, plotted (see README)
+#   make demo       the main job: hazard run on configs/demo.cfg, map, summary
+#   make paper      the source paper's sweeps and figures 6-16
 #   make deps       install missing Debian packages (scripts/install-deps.sh)
 
 CC      ?= cc
@@ -45,7 +46,7 @@ else
 PROG    := bin/fragzone
 endif
 
-.PHONY: all test lint format bench demo deps clean check-symbols
+.PHONY: all test lint format bench demo paper deps clean check-symbols
 
 all: $(LIB) $(PROG)
 	@mkdir -p lib && cp $(LIB) lib/libfragzone.a
@@ -94,7 +95,15 @@ format:
 bench: $(BENCH_BIN) $(PROG)
 	@for b in $(BENCH_BIN); do echo "== $$b"; FZ_PROG=$(abspath $(PROG)) FZ_ROOT=$(CURDIR) $$b || exit 1; done
 
+# The main job on the shipped small scenario: zone file, danger-zone map, summary.
 demo: $(PROG)
+	mkdir -p out
+	$(PROG) hazard configs/demo.cfg -o out/demo.h5
+	/usr/bin/python3 scripts/plot_zone.py out/demo.h5 -o out --prefix demo
+	$(PROG) report out/demo.h5
+
+# The source paper's scenarios and figures 6 to 16.
+paper: $(PROG)
 	mkdir -p out
 	$(PROG) sweep configs/paper-elevation-sweep.cfg -o out/elevation.h5
 	$(PROG) sweep configs/paper-speed-sweep.cfg -o out/speed.h5
@@ -105,3 +114,65 @@ deps:
 
 clean:
 	rm -rf build bin lib out
+
+# ---- fuzzing (issue 5) ----
+# make fuzz [FUZZ_SECONDS=60]  builds the libFuzzer harnesses of tests/fuzz/ with clang
+#   (-fsanitize=fuzzer,address,undefined, the library rebuilt with coverage under
+#   build/fuzz/) and runs each for FUZZ_SECONDS from its seed corpus
+#   tests/fuzz/corpus/<harness>/. New inputs go to build/fuzz/corpus/<harness>/ (not
+#   kept); a crash, leak or timeout is written to tests/fuzz/crashes/<harness>-*, which
+#   `make test` replays (tests/test_fuzz_replay.c). `make -j2 fuzz` runs them side by side.
+# make fuzz-merge              adds to the kept corpus only the new inputs that add coverage.
+# Needs clang and its runtime: scripts/install-deps.sh --fuzz (clang libclang-rt-14-dev libomp-dev).
+FUZZ_SECONDS ?= 60
+FUZZ_CC      ?= clang
+FUZZ_BUILD   := build/fuzz
+FUZZ_NAMES   := fuzz_config fuzz_override fuzz_args
+FUZZ_SAN     := -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer
+FUZZ_CFLAGS  := -std=c11 -O1 -g -fno-math-errno -Wall -Wextra -pedantic -Werror -D_DEFAULT_SOURCE \
+                -Wno-pass-failed -fopenmp -Iinclude -Isrc $(PKG_CFLAGS) $(FUZZ_SAN)
+FUZZ_OPTS    := -timeout=10 -rss_limit_mb=2048 -max_len=4096 -close_fd_mask=3 -print_final_stats=1
+FUZZ_LIB_OBJ := $(patsubst src/%.c,$(FUZZ_BUILD)/src/%.o,$(LIB_SRC))
+FUZZ_LIB     := $(FUZZ_BUILD)/libfragzone.a
+FUZZ_BINS    := $(addprefix $(FUZZ_BUILD)/,$(FUZZ_NAMES))
+
+.PHONY: fuzz fuzz-check fuzz-build fuzz-merge $(addprefix fuzz-run-,$(FUZZ_NAMES))
+
+fuzz: $(addprefix fuzz-run-,$(FUZZ_NAMES))
+
+fuzz-build: $(FUZZ_BINS)
+
+fuzz-check:
+	@command -v $(FUZZ_CC) >/dev/null 2>&1 || { echo "make fuzz: '$(FUZZ_CC)' not found;" \
+	  "install it with: sh scripts/install-deps.sh --fuzz (clang libclang-rt-14-dev libomp-dev)"; exit 1; }
+	@mkdir -p $(FUZZ_BUILD)
+	@printf 'int LLVMFuzzerTestOneInput(const unsigned char *d, unsigned long n);\nint LLVMFuzzerTestOneInput(const unsigned char *d, unsigned long n) { (void)d; (void)n; return 0; }\n' \
+	  > $(FUZZ_BUILD)/check.c
+	@$(FUZZ_CC) -fsanitize=fuzzer,address,undefined $(FUZZ_BUILD)/check.c -o $(FUZZ_BUILD)/check \
+	  2>/dev/null || { echo "make fuzz: $(FUZZ_CC) cannot link -fsanitize=fuzzer,address,undefined;" \
+	  "install the runtime with: sh scripts/install-deps.sh --fuzz (libclang-rt-14-dev)"; exit 1; }
+
+$(FUZZ_BUILD)/src/%.o: src/%.c $(wildcard include/*.h) $(wildcard src/*.h) | fuzz-check
+	@mkdir -p $(dir $@)
+	$(FUZZ_CC) $(FUZZ_CFLAGS) -fsanitize=fuzzer-no-link -c $< -o $@
+
+$(FUZZ_LIB): $(FUZZ_LIB_OBJ)
+	rm -f $@ && ar rcs $@ $^
+
+$(FUZZ_BUILD)/fuzz_%: tests/fuzz/fuzz_%.c $(wildcard tests/fuzz/*.h) src/cmd_flight.c $(FUZZ_LIB) \
+                      $(wildcard include/*.h) $(wildcard src/*.h) | fuzz-check
+	$(FUZZ_CC) $(FUZZ_CFLAGS) -DFZ_LIBFUZZER -fsanitize=fuzzer $< -o $@ $(FUZZ_LIB) $(LDLIBS) -fopenmp
+
+$(addprefix fuzz-run-,$(FUZZ_NAMES)): fuzz-run-%: $(FUZZ_BUILD)/%
+	@mkdir -p $(FUZZ_BUILD)/corpus/$* tests/fuzz/crashes
+	$(FUZZ_BUILD)/$* $(FUZZ_BUILD)/corpus/$* tests/fuzz/corpus/$* $(FUZZ_OPTS) \
+	  -max_total_time=$(FUZZ_SECONDS) -artifact_prefix=tests/fuzz/crashes/$*-
+
+fuzz-merge: $(FUZZ_BINS)
+	@for h in $(FUZZ_NAMES); do mkdir -p $(FUZZ_BUILD)/corpus/$$h && \
+	  $(FUZZ_BUILD)/$$h -merge=1 $(FUZZ_OPTS) tests/fuzz/corpus/$$h $(FUZZ_BUILD)/corpus/$$h \
+	  || exit 1; done
+
+# the replay test #includes the harnesses: rebuild it when they change
+$(BUILD)/tests/test_fuzz_replay.o: $(wildcard tests/fuzz/*.c tests/fuzz/*.h) src/cmd_flight.c
+# ---- end of fuzzing ----

@@ -1,11 +1,18 @@
 #!/bin/sh
 # Install the Debian packages fragzone needs, only those missing (apt-get update first).
-# Usage: scripts/install-deps.sh [--mpi]
+# Usage: scripts/install-deps.sh [--mpi] [--fuzz]
+#   --fuzz  also clang, its sanitizer/libFuzzer runtime and OpenMP runtime (`make fuzz`)
 set -eu
 PKGS="build-essential pkg-config libsundials-dev libhdf5-dev hdf5-tools libconfig-dev \
 librandom123-dev libcriterion-dev python3-h5py python3-matplotlib python3-numpy \
 clang-format cppcheck"
-if [ "${1:-}" = "--mpi" ]; then PKGS="$PKGS openmpi-bin libopenmpi-dev"; fi
+for opt in "$@"; do
+  case "$opt" in
+  --mpi) PKGS="$PKGS openmpi-bin libopenmpi-dev" ;;
+  --fuzz) PKGS="$PKGS clang libclang-rt-14-dev libomp-dev" ;;
+  *) echo "install-deps: unknown option '$opt' (--mpi, --fuzz)" >&2; exit 2 ;;
+  esac
+done
 missing=""
 for p in $PKGS; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing="$missing $p"
