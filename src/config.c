@@ -19,6 +19,7 @@
 #include <stdarg.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
 
 #define MAX_SCHEMAS 8
 #define PATH_MAX_LEN 96
@@ -877,6 +878,10 @@ fz_status fz_override_parse(const char *arg, char *buf, size_t bufsize, fz_overr
   size_t n = (size_t)(eq - arg);
   if (n >= bufsize)
     return fz_error_set(err, FZ_EINPUT, "--set %s: key too long", arg);
+  /* One line only: a value with a line break could smuggle a libconfig @include directive,
+   * which libconfig 1.5 follows (and which exits the process when it names a directory). */
+  if (strpbrk(eq + 1, "\n\r"))
+    return fz_error_set(err, FZ_EINPUT, "--set %.*s: the value must be on one line", (int)n, arg);
   memcpy(buf, arg, n);
   buf[n] = '\0';
   out->path = buf;
@@ -916,6 +921,50 @@ static int copy_setting(config_setting_t *parent, const char *name, const config
   default:
     return 0;
   }
+}
+
+/* libconfig 1.5 follows `@include "name"` (relative to dir) and calls exit() from its
+ * scanner when the name is a directory or unreadable, with no file or line. Check every
+ * include, recursively, before libconfig sees the file, so such input is bad input with a
+ * message. A missing top-level file is left to config_read_file's own message. */
+static fz_status check_includes(const char *path, const char *dir, int depth, fz_error *err) {
+  FILE *f = fopen(path, "r");
+  if (!f)
+    return FZ_OK;
+  char line[4096];
+  int lineno = 0;
+  fz_status st = FZ_OK;
+  while (st == FZ_OK && fgets(line, sizeof line, f)) {
+    lineno++;
+    const char *p = line;
+    while (*p == ' ' || *p == '\t')
+      p++;
+    if (strncmp(p, "@include", 8) != 0)
+      continue;
+    const char *q = strchr(p + 8, '"');
+    const char *e = q ? strchr(q + 1, '"') : NULL;
+    if (!q || !e)
+      continue; /* not an include libconfig would follow: its parser reports it */
+    char name[2048], full[4096];
+    snprintf(name, sizeof name, "%.*s", (int)(e - q - 1), q + 1);
+    if (name[0] == '/')
+      snprintf(full, sizeof full, "%s", name);
+    else
+      snprintf(full, sizeof full, "%s/%s", dir, name);
+    struct stat sb;
+    if (depth >= 10)
+      st = fz_error_set(err, FZ_EINPUT, "%s:%d: @include nested more than 10 deep", path, lineno);
+    else if (stat(full, &sb) != 0)
+      st = fz_error_set(err, FZ_EINPUT, "%s:%d: @include \"%s\": %s", path, lineno, name,
+                        strerror(errno));
+    else if (!S_ISREG(sb.st_mode))
+      st = fz_error_set(err, FZ_EINPUT, "%s:%d: @include \"%s\": not a regular file", path, lineno,
+                        name);
+    else
+      st = check_includes(full, dir, depth + 1, err);
+  }
+  fclose(f);
+  return st;
 }
 
 /* Parse override text as one libconfig value into tmp ("v"). A value that is
@@ -1094,6 +1143,8 @@ fz_status fz_config_load_schema(const char *path, const fz_cfg_key *const *schem
   else
     strcpy(c->dir, ".");
   config_set_include_dir(&c->lc, c->dir);
+  if ((st = check_includes(path, c->dir, 0, err)) != FZ_OK)
+    goto fail;
   if (config_read_file(&c->lc, path) != CONFIG_TRUE) {
     const char *file = config_error_file(&c->lc);
     const char *text = config_error_text(&c->lc);

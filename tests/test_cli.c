@@ -212,6 +212,22 @@ Test(cli, unknown_key_exits_2_naming_file_line_and_key) {
   expect_bad(run("trajectory", "unk.cfg", "-o", "out.h5", "--csv", "out.csv", NULL), needles);
 }
 
+/* libconfig 1.5 exits the process from its scanner on an @include of a directory; the reader
+ * checks every include first (found by fuzzing: tests/fuzz/crashes/). */
+Test(cli, include_of_a_directory_exits_2_naming_file_and_line) {
+  write_file(tmp("inc.cfg"), "# includes its own folder\n@include \"\"\n");
+  const char *needles[] = {"inc.cfg:2:", "@include", "not a regular file", NULL};
+  expect_bad(run("trajectory", "inc.cfg", "-o", "out.h5", "--csv", "out.csv", NULL), needles);
+}
+
+Test(cli, set_value_with_a_line_break_exits_2) {
+  write_file(tmp("vac.cfg"), vacuum_cfg);
+  const char *needles[] = {"--set launch.speed", "one line", NULL};
+  expect_bad(run("trajectory", "vac.cfg", "-o", "out.h5", "--set",
+                 "launch.speed=1;\n@include \"/\"", NULL),
+             needles);
+}
+
 Test(cli, string_for_a_number_exits_2_naming_file_line_and_key) {
   write_file(tmp("type.cfg"), "fragment = { semi_axes_mm = [10.0, 6.0, 4.0]; };\n"
                               "launch = { speed = \"fast\"; };\n");

@@ -28,26 +28,9 @@ static void fz_fuzz_config_check_error(fz_status st, const fz_error *err) {
 /* libconfig 1.5 calls exit(2) ("input in flex scanner failed") when an @include
  * names a directory (`@include ""` is the config's own directory), from inside
  * config_read_file: tests/fuzz/crashes/fuzz_config-exit-libconfig-include-dir*.
- * Until src/config.c checks the @include targets before libconfig reads them,
- * inputs with @include are skipped (build with -DFZ_FUZZ_INCLUDE to try them). */
-static int fz_fuzz_config_skip(const uint8_t *data, size_t size) {
-#ifdef FZ_FUZZ_INCLUDE
-  (void)data;
-  (void)size;
-  return 0;
-#else
-  static const char directive[] = "@include";
-  const size_t n = sizeof directive - 1;
-  for (size_t i = 0; i + n <= size; i++)
-    if (memcmp(data + i, directive, n) == 0)
-      return 1;
-  return 0;
-#endif
-}
-
+ * src/config.c now checks every @include target first, so such inputs are fuzzed
+ * like any other and must come back as bad input. */
 int fz_fuzz_config(const uint8_t *data, size_t size) {
-  if (fz_fuzz_config_skip(data, size))
-    return 0;
   fz_fuzz_file f;
   if (fz_fuzz_file_open(&f, data, size) != 0)
     return 0;
