@@ -1,0 +1,132 @@
+/* bench_hazard.c -- hazard throughput and memory (issue 4 c, d), by running the program.
+ *
+ * (c) flights per second on configs/155mm-he.cfg with 1 and 2 threads (the program's own
+ *     figure, wall time of the farm), median of RUNS runs at BENCH_SAMPLES samples per segment
+ *     (default 100: 700 flights), and the 2-thread / 1-thread ratio;
+ * (d) peak resident memory (ru_maxrss of the child) of runs of 10^4 and 10^5 flights. These
+ *     use the 3DOF point-mass preset without spin, so that 10^5 flights take seconds: memory
+ *     is set by the grids and buffers, not by the flight model.
+ * Environment: FZ_PROG (the program), FZ_ROOT (the repo), BENCH_SAMPLES, BENCH_RUNS. */
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/resource.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+static int cmp_double(const void *pa, const void *pb) {
+  const double a = *(const double *)pa, b = *(const double *)pb;
+  return (a > b) - (a < b);
+}
+
+/* Run the program with argv; its stdout goes to out (a file), returns the exit status and the
+ * child's peak RSS in KiB. */
+static int run(char *const argv[], const char *out, long *maxrss_kib) {
+  pid_t pid = fork();
+  if (pid < 0)
+    return -1;
+  if (pid == 0) {
+    if (!freopen(out, "w", stdout) || !freopen("/dev/null", "w", stderr))
+      _exit(127);
+    execv(argv[0], argv);
+    _exit(127);
+  }
+  int status = 0;
+  struct rusage ru;
+  if (wait4(pid, &status, 0, &ru) != pid)
+    return -1;
+  *maxrss_kib = ru.ru_maxrss;
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+static double json_number(const char *path, const char *key) {
+  FILE *f = fopen(path, "r");
+  if (!f)
+    return -1;
+  char buf[65536];
+  size_t n = fread(buf, 1, sizeof buf - 1, f);
+  fclose(f);
+  buf[n] = '\0';
+  char pat[64];
+  snprintf(pat, sizeof pat, "\"%s\":", key);
+  const char *p = strstr(buf, pat);
+  return p ? atof(p + strlen(pat)) : -1;
+}
+
+static int hazard(const char *prog, const char *cfg, int threads, long samples, int fast,
+                  double *fps, long *rss) {
+  char th[32], sa[32];
+  snprintf(th, sizeof th, "%d", threads);
+  snprintf(sa, sizeof sa, "%ld", samples);
+  const char *h5 = "/tmp/fz_bench_hazard.h5", *js = "/tmp/fz_bench_hazard.json";
+  char *argv[20];
+  int k = 0;
+  argv[k++] = (char *)prog;
+  argv[k++] = "hazard";
+  argv[k++] = (char *)cfg;
+  argv[k++] = "-o";
+  argv[k++] = (char *)h5;
+  argv[k++] = "--threads";
+  argv[k++] = th;
+  argv[k++] = "--samples";
+  argv[k++] = sa;
+  argv[k++] = "--json";
+  if (fast) {
+    argv[k++] = "--set";
+    argv[k++] = "simulation.aero=point-mass";
+    argv[k++] = "--set";
+    argv[k++] = "fragments.omega_max_rev_s=0";
+  }
+  argv[k] = NULL;
+  int st = run(argv, js, rss);
+  if (st != 0) {
+    fprintf(stderr, "bench_hazard: %s hazard %s exited %d\n", prog, cfg, st);
+    return 1;
+  }
+  *fps = json_number(js, "flights_per_s");
+  unlink(h5);
+  unlink(js);
+  return 0;
+}
+
+int main(void) {
+  const char *prog = getenv("FZ_PROG"), *root = getenv("FZ_ROOT");
+  if (!prog || !root) {
+    fprintf(stderr, "bench_hazard: set FZ_PROG and FZ_ROOT (make bench does)\n");
+    return 2;
+  }
+  char cfg[4096];
+  snprintf(cfg, sizeof cfg, "%s/configs/155mm-he.cfg", root);
+  const long samples = getenv("BENCH_SAMPLES") ? atol(getenv("BENCH_SAMPLES")) : 100;
+  int runs = getenv("BENCH_RUNS") ? atoi(getenv("BENCH_RUNS")) : 3;
+  if (runs < 1 || runs > 15)
+    runs = 3;
+  double med[3] = {0, 0, 0};
+  for (int t = 1; t <= 2; t++) {
+    double f[15];
+    long rss = 0;
+    for (int i = 0; i < runs; i++)
+      if (hazard(prog, cfg, t, samples, 0, &f[i], &rss))
+        return 1;
+    qsort(f, (size_t)runs, sizeof f[0], cmp_double);
+    med[t] = f[runs / 2];
+    printf("155mm-he, %ld samples/segment (%ld flights), %d thread%s: %8.1f flights/s (median "
+           "of %d; min %.1f, max %.1f)\n",
+           samples, 7 * samples, t, t > 1 ? "s" : " ", med[t], runs, f[0], f[runs - 1]);
+  }
+  printf("scaling 2 threads / 1 thread: %.2f\n", med[2] / med[1]);
+  const long flights[2] = {10000, 100000};
+  long rss[2];
+  for (int i = 0; i < 2; i++) {
+    double fps;
+    /* 7 segments: samples per segment rounded up to a multiple of 20 (strata) x 20 (groups) */
+    long per = (flights[i] / 7 + 399) / 400 * 400;
+    if (hazard(prog, cfg, 2, per, 1, &fps, &rss[i]))
+      return 1;
+    printf("peak RSS, %6ld flights (point-mass, no spin; %ld samples/segment): %8.1f MiB "
+           "(%.0f flights/s)\n",
+           7 * per, per, rss[i] / 1024.0, fps);
+  }
+  printf("peak RSS ratio 10^5 / 10^4 flights: %.3f\n", (double)rss[1] / (double)rss[0]);
+  return 0;
+}
