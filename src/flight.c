@@ -29,6 +29,7 @@
 #include <nvector/nvector_serial.h>
 #include <sunnonlinsol/sunnonlinsol_fixedpoint.h>
 
+#include <float.h>
 #include <math.h>
 #include <stdio.h> /* snprintf only: no I/O */
 #include <stdlib.h>
@@ -78,11 +79,11 @@ struct fz_solver {
   /* The flight being flown (valid during fz_fly only). */
   const fz_flight_problem *p;
   const fz_flight_opts *o;
-  double x0, y0;                 /* centre of the rings (the start point unless ring_origin_set) */
-  double xs, ys;                 /* start point, for the range */
-  double ring2[FZ_MAX_RINGS];    /* squared ring radii */
-  int rootdir[FZ_MAX_RINGS + 1]; /* ground: -1, rings: +1 */
-  char cvmsg[320];               /* last CVODE error message (routed, never printed) */
+  double x0, y0;              /* centre of the rings (the start point unless ring_origin_set) */
+  double xs, ys;              /* start point, for the range */
+  double ring2[FZ_MAX_RINGS]; /* squared ring radii */
+  int rootdir[1];             /* ground: -1 */
+  char cvmsg[320];            /* last CVODE error message (routed, never printed) */
 };
 
 /* ------------------------------------------------------------------ */
@@ -242,18 +243,15 @@ static int cv_rhs(sunrealtype t, N_Vector y, N_Vector ydot, void *data) {
   return 0;
 }
 
-/* g[0] = z - z_ground (ground impact, direction -1); g[k] = d^2 - R_k^2 (ring k, direction +1),
- * with d the horizontal distance from the start. The squared form has the same sign as
- * d - R_k and stays smooth at d = 0 (a vertical shot). */
+/* g = z - z_ground: ground impact (direction -1), the one root function CVODE locates. The
+ * rings are found on the same interpolant by scan_rings (one root function per ring cost more
+ * than the rest of the step with 250 rings: CVODE evaluates all of them at every step and
+ * again at every iteration of its root search). */
 static int cv_roots(sunrealtype t, N_Vector yv, sunrealtype *g, void *data) {
   const fz_solver *s = data;
   const double *y = NV_DATA_S(yv);
   (void)t;
   g[0] = y[IR + 2] - s->o->z_ground;
-  const double dx = y[IR] - s->x0, dyy = y[IR + 1] - s->y0;
-  const double d2 = dx * dx + dyy * dyy;
-  for (int k = 0; k < s->o->n_rings; k++)
-    g[1 + k] = d2 - s->ring2[k];
   return 0;
 }
 
@@ -358,6 +356,7 @@ typedef struct {
   double abg[3];     /* previous (alpha, beta, gamma), continuous */
   int have_g;        /* g_vmin is known */
   double g_vmin;     /* v . dv/dt at tlast (minimum-speed bracketing) */
+  double g_ring_a;   /* d^2 at tlast, d the horizontal distance from the ring centre */
   double tlast;      /* end of the last processed segment */
   double ylast[NEQ]; /* state there */
 } flight;
@@ -556,6 +555,65 @@ static int scan_extrema(flight *f, double ta, double tb, const double *yb) {
   return CV_SUCCESS;
 }
 
+/* First crossings of the ring radii in (ta, tb] (MODEL.md sec. 6): ring k is crossed outward
+ * where g_k = d^2 - R_k^2 goes from < 0 to >= 0 between the segment's ends (the condition
+ * CVODE's root finding applies with direction +1), located on the step's interpolant by
+ * safeguarded Newton iteration: g_k' = 2 (dx vx + dy vy) comes from the same CVodeGetDky
+ * call as the position, so two or three calls per ring converge to a few ulps of t. */
+static int scan_rings(flight *f, double ta, double tb, const double *yb) {
+  const fz_flight_opts *o = f->o;
+  const fz_solver *s = f->s;
+  const double dxb = yb[IR] - s->x0, dyb = yb[IR + 1] - s->y0;
+  const double d2a = f->g_ring_a, d2b = dxb * dxb + dyb * dyb;
+  f->g_ring_a = d2b;
+  if (!(d2b > d2a) || !(tb > ta))
+    return CV_SUCCESS; /* moving inward (or no progress): no outward crossing ends here */
+  for (int k = 0; k < o->n_rings; k++) {
+    fz_ring *rg = &f->res->rings[k];
+    const double r2 = s->ring2[k];
+    if (rg->crossed || !(d2a < r2 && d2b >= r2))
+      continue;
+    double lo = ta, hi = tb, glo = d2a - r2, ghi = d2b - r2;
+    double t = lo + (hi - lo) * (-glo) / (ghi - glo); /* regula falsi start */
+    const double *y = NULL;
+    for (int it = 0; it < 60; it++) {
+      const int flag = dky(f, t, 0, s->dky);
+      if (flag != CV_SUCCESS)
+        return flag;
+      y = NV_DATA_S(s->dky);
+      const double dx = y[IR] - s->x0, dy = y[IR + 1] - s->y0;
+      const double g = dx * dx + dy * dy - r2, gp = 2.0 * (dx * y[IV] + dy * y[IV + 1]);
+      if (g < 0.0) {
+        lo = t;
+        glo = g;
+      } else {
+        hi = t;
+        ghi = g;
+      }
+      if (hi - lo <= 4.0 * DBL_EPSILON * fmax(fabs(hi), 1.0) || g == 0.0)
+        break;
+      double tn = gp > 0.0 ? t - g / gp : 0.5 * (lo + hi);
+      if (!(tn > lo && tn < hi)) /* Newton left the bracket: bisect */
+        tn = 0.5 * (lo + hi);
+      if (fabs(tn - t) <= 2.0 * DBL_EPSILON * fmax(fabs(t), 1.0))
+        break;
+      t = tn;
+    }
+    (void)glo;
+    (void)ghi;
+    rg->crossed = 1;
+    rg->t = t;
+    rg->x = y[IR + 0];
+    rg->y = y[IR + 1];
+    rg->z = y[IR + 2];
+    for (int i = 0; i < 3; i++)
+      rg->v[i] = y[IV + i];
+    rg->speed = fz_v3_norm(rg->v);
+    rg->ke = 0.5 * f->p->body->mass * rg->speed * rg->speed;
+  }
+  return CV_SUCCESS;
+}
+
 /* Output samples at k * dt_out in (ta, tb], interpolated in the last step. */
 static int emit_samples(flight *f, double tb, int *aborted) {
   if (!f->sample || !(f->o->dt_out > 0.0))
@@ -676,6 +734,10 @@ fz_status fz_fly(fz_solver *s, const fz_flight_problem *p, const fz_state *s0,
   f.err = err;
   f.t_sampled = -1.0;
   f.next_k = 1;
+  {
+    const double dx = s0->r[0] - s->x0, dy = s0->r[1] - s->y0;
+    f.g_ring_a = dx * dx + dy * dy;
+  }
 
   /* Initial state; q is normalised once here so that |q| - 1 starts at round-off. */
   double *y = NV_DATA_S(s->y);
@@ -724,10 +786,8 @@ fz_status fz_fly(fz_solver *s, const fz_flight_problem *p, const fz_state *s0,
   CV_TRY(CVodeSetStopTime(s->cv, o->t_max));
   /* Reset the root functions completely (count and CVODE's per-root activity flags). */
   CV_TRY(CVodeRootInit(s->cv, 0, NULL));
-  CV_TRY(CVodeRootInit(s->cv, 1 + o->n_rings, cv_roots));
+  CV_TRY(CVodeRootInit(s->cv, 1, cv_roots));
   s->rootdir[0] = -1;
-  for (int k = 0; k < o->n_rings; k++)
-    s->rootdir[1 + k] = 1;
   CV_TRY(CVodeSetRootDirection(s->cv, s->rootdir));
 
   int aborted = 0;
@@ -751,6 +811,8 @@ fz_status fz_fly(fz_solver *s, const fz_flight_problem *p, const fz_state *s0,
     }
     int fl = scan_extrema(&f, f.tlast, tret, y);
     if (fl == CV_SUCCESS)
+      fl = scan_rings(&f, f.tlast, tret, y);
+    if (fl == CV_SUCCESS)
       fl = emit_samples(&f, tret, &aborted);
     if (fl != CV_SUCCESS) {
       finish(&f, f.tlast, f.ylast);
@@ -763,23 +825,8 @@ fz_status fz_fly(fz_solver *s, const fz_flight_problem *p, const fz_state *s0,
       break;
 
     if (flag == CV_ROOT_RETURN) {
-      int found[FZ_MAX_RINGS + 1];
+      int found[1];
       CV_TRY(CVodeGetRootInfo(s->cv, found));
-      for (int k = 0; k < o->n_rings; k++) {
-        fz_ring *rg = &res->rings[k];
-        if (found[1 + k] == 0 || rg->crossed)
-          continue;
-        /* y is CVODE's interpolant at the located root, not the step end. */
-        rg->crossed = 1;
-        rg->t = tret;
-        rg->x = y[IR + 0];
-        rg->y = y[IR + 1];
-        rg->z = y[IR + 2];
-        for (int i = 0; i < 3; i++)
-          rg->v[i] = y[IV + i];
-        rg->speed = fz_v3_norm(rg->v);
-        rg->ke = 0.5 * p->body->mass * rg->speed * rg->speed;
-      }
       if (found[0] != 0) {
         res->end = FZ_END_GROUND;
         done = 1;
