@@ -62,5 +62,19 @@ int main(void) {
          o.atol_q, RUNS);
   if (bench(15.0, "default", &o) || bench(80.0, "default", &o))
     return 1;
+  /* The hazard command's solver defaults (chosen by the accuracy study in README). */
+  o.rtol = 1e-3;
+  o.atol_q = 1e-4;
+  printf("hazard solver settings (rtol %g, atol_q %g)\n", o.rtol, o.atol_q);
+  if (bench(15.0, "hazard", &o) || bench(80.0, "hazard", &o))
+    return 1;
+  if (getenv("BENCH_ORDERS")) /* the order study behind solver.max_order */
+    for (int q = 2; q <= 12; q++) {
+      char label[32];
+      snprintf(label, sizeof label, "order %d", q);
+      o.max_order = q;
+      if (bench(15.0, label, &o))
+        return 1;
+    }
   return 0;
 }
