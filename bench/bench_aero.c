@@ -131,10 +131,13 @@ int main(void) {
 
   /* (a) speed */
   printf("fz_aero_eval speed (default rule, median of 9 runs of 256000 evaluations)\n");
-  printf("%-34s %-8s %-10s %-10s\n", "shape", "rule", "ns/eval", "ns (spin .05)");
-  const double shapes[2][3] = {{0.010, 0.006, 0.004}, {0.010, 0.006, 0.0013}};
-  const char *names[2] = {"paper fragment 10 x 6 x 4 mm", "flat 10 x 6 x 1.3 mm"};
-  for (int s = 0; s < 2; ++s) {
+  printf("%-34s %-8s %-10s %-14s %-10s\n", "shape", "rule", "ns/eval", "ns (spin .05)",
+         "create ns");
+  const double shapes[3][3] = {
+      {0.010, 0.006, 0.004}, {0.010, 0.006, 0.0013}, {0.010, 0.006, 0.0005}};
+  const char *names[3] = {"paper fragment 10 x 6 x 4 mm", "flat 10 x 6 x 1.3 mm (c/a .13)",
+                          "flat 10 x 6 x 0.5 mm (c/a .05)"};
+  for (int s = 0; s < 3; ++s) {
     fz_body body;
     fz_body_init(&body, shapes[s][0], shapes[s][1], shapes[s][2], 0.0, 7850.0, NULL, &err);
     fz_aero *ae = fz_aero_create(&model, &body, &err);
@@ -147,7 +150,13 @@ int main(void) {
     char rule[32];
     snprintf(rule, sizeof rule, "%dx%d", nm, nl);
     const double t0 = timing(ae, shapes[s][0], 0.0), t1 = timing(ae, shapes[s][0], 0.05);
-    printf("%-34s %-8s %-10.0f %-10.0f\n", names[s], rule, t0, t1);
+    /* the per-fragment set-up (fz_aero_create + free), to amortise over a flight's RHS calls */
+    const int NC = 2000;
+    const double c0 = now_s();
+    for (int k = 0; k < NC; ++k)
+      fz_aero_free(fz_aero_create(&model, &body, &err));
+    const double tc = (now_s() - c0) / NC * 1e9;
+    printf("%-34s %-8s %-10.0f %-14.0f %-10.0f\n", names[s], rule, t0, t1, tc);
     fz_aero_free(ae);
   }
 
