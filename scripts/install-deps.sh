@@ -5,7 +5,7 @@
 set -eu
 PKGS="build-essential pkg-config libsundials-dev libhdf5-dev hdf5-tools libconfig-dev \
 librandom123-dev libcriterion-dev python3-h5py python3-matplotlib python3-numpy \
-clang-format cppcheck"
+clang-format cppcheck valgrind"
 for opt in "$@"; do
   case "$opt" in
   --mpi) PKGS="$PKGS openmpi-bin libopenmpi-dev" ;;
