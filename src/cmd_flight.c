@@ -417,9 +417,11 @@ static fz_status write_summary_h5(hid_t loc, const fz_flight_result *r, fz_error
     static const char *const names[5] = {"radius", "t", "z", "speed", "ke"};
     static const char *const units[5] = {"m", "s", "m", "m/s", "J"};
     static const char *const descs[5] = {
-        "ring radius (horizontal distance from the start)", "time of the first crossing",
-        "height at the first crossing", "speed at the first crossing",
-        "translational kinetic energy at the first crossing"};
+        "ring radius (horizontal distance from the start)",
+        "time of the first crossing (NaN if never reached: crossed = 0)",
+        "height at the first crossing (NaN if never reached: crossed = 0)",
+        "speed at the first crossing (NaN if never reached: crossed = 0)",
+        "translational kinetic energy at the first crossing (NaN if never reached: crossed = 0)"};
     st = fz_h5_ivec(gr, "crossed", crossed, n, "1", "1 if the ring was reached, else 0", err);
     for (int c = 0; c < 5 && st == FZ_OK; c++)
       st = fz_h5_vec(gr, names[c], cols[c], n, units[c], descs[c], err);
@@ -451,6 +453,60 @@ static fz_status fly(fz_solver *solver, const fz_run_config *rc, series *se, fz_
 /* ------------------------------------------------------------------ */
 /* trajectory                                                          */
 /* ------------------------------------------------------------------ */
+
+/* Rename finished temporaries (either may be NULL) over their names. Both were written and
+ * closed first, so the only failure left is a rename; then neither output is kept: a run ends
+ * with all its files or none. */
+static fz_status publish_outputs(fz_h5_file *h5, fz_csv_file *csv, fz_error *err) {
+  fz_status st = h5 ? fz_h5_publish(h5, err) : FZ_OK;
+  if (st != FZ_OK) {
+    if (csv)
+      fz_csv_abort(csv);
+    return st;
+  }
+  if (csv && (st = fz_csv_publish(csv, err)) != FZ_OK && h5)
+    remove(h5->path);
+  return st;
+}
+
+/* The trajectory's HDF5 and CSV files, finished as temporaries, then published together. */
+static fz_status write_trajectory_files(const flight_args *a, const fz_config *cfg,
+                                        const char *command_line, const series *se,
+                                        const fz_flight_result *res, fz_error *err) {
+  fz_h5_file h5;
+  fz_csv_file csv;
+  fz_status st;
+  if (a->h5) {
+    if ((st = fz_h5_create(&h5, a->h5, err)) != FZ_OK)
+      return st;
+    st = fz_h5_root_attrs(&h5, fz_config_text(cfg), command_line, err);
+    if (st == FZ_OK)
+      st = fz_h5_attr_double(h5.file, "/", "wall_s", res->wall_s, err);
+    if (st == FZ_OK)
+      st = write_series_h5(h5.file, se, err);
+    if (st == FZ_OK)
+      st = write_summary_h5(h5.file, res, err);
+    if (st != FZ_OK) {
+      fz_h5_abort(&h5);
+      return st;
+    }
+    if ((st = fz_h5_finish(&h5, err)) != FZ_OK)
+      return st;
+  }
+  if (a->csv) {
+    st = fz_csv_open(&csv, a->csv, err);
+    if (st == FZ_OK) {
+      write_series_csv(&csv, se);
+      st = fz_csv_finish(&csv, err);
+    }
+    if (st != FZ_OK) {
+      if (a->h5)
+        fz_h5_abort(&h5);
+      return st;
+    }
+  }
+  return publish_outputs(a->h5 ? &h5 : NULL, a->csv ? &csv : NULL, err);
+}
 
 int fz_cmd_trajectory(int argc, char **argv, const char *command_line) {
   flight_args a;
@@ -488,31 +544,8 @@ int fz_cmd_trajectory(int argc, char **argv, const char *command_line) {
     exit_code = fz_cli_exit_code(st);
   }
   /* outputs only for a finished flight: a failed one must not leave a file that looks complete */
-  if (exit_code == FZ_EXIT_OK && a.h5) {
-    fz_h5_file h5;
-    st = fz_h5_create(&h5, a.h5, &err);
-    if (st == FZ_OK)
-      st = fz_h5_root_attrs(&h5, fz_config_text(cfg), command_line, &err);
-    if (st == FZ_OK)
-      st = fz_h5_attr_double(h5.file, "/", "wall_s", res.wall_s, &err);
-    if (st == FZ_OK)
-      st = write_series_h5(h5.file, &se, &err);
-    if (st == FZ_OK)
-      st = write_summary_h5(h5.file, &res, &err);
-    if (st == FZ_OK)
-      st = fz_h5_commit(&h5, &err);
-    else
-      fz_h5_abort(&h5);
-    if (st != FZ_OK)
-      exit_code = fz_cli_fail(st, &err);
-  }
-  if (exit_code == FZ_EXIT_OK && a.csv) {
-    fz_csv_file csv;
-    st = fz_csv_open(&csv, a.csv, &err);
-    if (st == FZ_OK) {
-      write_series_csv(&csv, &se);
-      st = fz_csv_commit(&csv, &err);
-    }
+  if (exit_code == FZ_EXIT_OK && (a.h5 || a.csv)) {
+    st = write_trajectory_files(&a, cfg, command_line, &se, &res, &err);
     if (st != FZ_OK)
       exit_code = fz_cli_fail(st, &err);
   }
@@ -562,8 +595,9 @@ static const int sweep_table[] = {S_RANGE,       S_TIME,  S_APEX, S_SPEED, S_KE_
                                   S_REVOLUTIONS, S_OMEGA, S_Y,    S_VMIN};
 #define N_SWEEP_TABLE (sizeof sweep_table / sizeof sweep_table[0])
 
-static fz_status write_sweep_h5(const char *path, const fz_config *cfg, const char *command_line,
-                                const fz_run_config *base, fz_run_config *runs,
+/* The sweep's HDF5 file, left finished as a temporary in *out for publish_outputs. */
+static fz_status write_sweep_h5(fz_h5_file *out, const char *path, const fz_config *cfg,
+                                const char *command_line, const fz_run_config *base,
                                 fz_flight_result *res, series *ser, double wall, fz_error *err) {
   fz_h5_file h5;
   int n = base->n_sweep;
@@ -627,7 +661,6 @@ static fz_status write_sweep_h5(const char *path, const fz_config *cfg, const ch
       st = write_series_h5(gr, &ser[i], err);
     H5Gclose(gr);
   }
-  (void)runs;
   if (gsum >= 0)
     H5Gclose(gsum);
   if (gs >= 0)
@@ -635,9 +668,12 @@ static fz_status write_sweep_h5(const char *path, const fz_config *cfg, const ch
   free(col);
   free(icol);
   free(texts);
-  if (st == FZ_OK)
-    return fz_h5_commit(&h5, err);
-  fz_h5_abort(&h5);
+  if (st != FZ_OK) {
+    fz_h5_abort(&h5);
+    return st;
+  }
+  st = fz_h5_finish(&h5, err);
+  *out = h5;
   return st;
 }
 
@@ -720,16 +756,17 @@ int fz_cmd_sweep(int argc, char **argv, const char *command_line) {
     }
   }
   fz_solver_free(solver);
-  /* phase 3: outputs */
+  /* phase 3: outputs, all finished as temporaries before any is renamed */
+  fz_h5_file h5;
   if (a.h5) {
-    st = write_sweep_h5(a.h5, cfg, command_line, &base, runs, res, ser, wall, &err);
+    st = write_sweep_h5(&h5, a.h5, cfg, command_line, &base, res, ser, wall, &err);
     if (st != FZ_OK) {
       exit_code = fz_cli_fail(st, &err);
       goto done;
     }
   }
+  fz_csv_file csv;
   if (a.csv) {
-    fz_csv_file csv;
     st = fz_csv_open(&csv, a.csv, &err);
     if (st == FZ_OK) {
       fprintf(csv.f, "value");
@@ -745,12 +782,19 @@ int fz_cmd_sweep(int argc, char **argv, const char *command_line) {
           fz_csv_num(&csv, v[k], 0);
         fprintf(csv.f, "%s\n", end_name(res[i].end));
       }
-      st = fz_csv_commit(&csv, &err);
+      st = fz_csv_finish(&csv, &err);
     }
     if (st != FZ_OK) {
+      if (a.h5)
+        fz_h5_abort(&h5);
       exit_code = fz_cli_fail(st, &err);
       goto done;
     }
+  }
+  st = publish_outputs(a.h5 ? &h5 : NULL, a.csv ? &csv : NULL, &err);
+  if (st != FZ_OK) {
+    exit_code = fz_cli_fail(st, &err);
+    goto done;
   }
   if (a.json) {
     fputs("[\n", stdout);

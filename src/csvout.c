@@ -2,12 +2,17 @@
 #include "csvout.h"
 
 #include <errno.h>
+#include <fcntl.h>
+#include <signal.h>
 #include <string.h>
 #include <unistd.h>
 
 fz_status fz_csv_open(fz_csv_file *c, const char *path, fz_error *err) {
   c->f = NULL;
   c->tmp[0] = '\0';
+  c->err = 0;
+  /* a file-size limit (ulimit -f) must fail the write with EFBIG, not kill us with SIGXFSZ */
+  signal(SIGXFSZ, SIG_IGN);
   if (snprintf(c->path, sizeof c->path, "%s", path) >= (int)sizeof c->path)
     return fz_error_set(err, FZ_EIO, "%s: path too long", path);
   snprintf(c->tmp, sizeof c->tmp, "%s.tmp.%ld", path, (long)getpid());
@@ -20,16 +25,28 @@ fz_status fz_csv_open(fz_csv_file *c, const char *path, fz_error *err) {
   return FZ_OK;
 }
 
-fz_status fz_csv_commit(fz_csv_file *c, fz_error *err) {
-  /* ferror catches a failed write anywhere earlier; fclose a failed final flush */
-  int bad = ferror(c->f);
-  if (fclose(c->f) != 0)
-    bad = 1;
+fz_status fz_csv_finish(fz_csv_file *c, fz_error *err) {
+  /* the first failed write's errno (fz_csv_num), else fflush's, fsync's or fclose's: ferror alone
+   * would say that something failed, not that the disk is full */
+  int e = c->err;
+  if (fflush(c->f) != 0 && !e)
+    e = errno ? errno : EIO;
+  if (ferror(c->f) && !e)
+    e = EIO;
+  /* the data on disk before the name (fz_csv_publish): a crash must not leave a short file */
+  if (!e && fsync(fileno(c->f)) != 0)
+    e = errno;
+  if (fclose(c->f) != 0 && !e)
+    e = errno ? errno : EIO;
   c->f = NULL;
-  if (bad) {
+  if (e) {
     fz_csv_abort(c);
-    return fz_error_set(err, FZ_EIO, "%s: error writing the CSV file", c->path);
+    return fz_error_set(err, FZ_EIO, "%s: error writing the CSV file: %s", c->path, strerror(e));
   }
+  return FZ_OK;
+}
+
+fz_status fz_csv_publish(fz_csv_file *c, fz_error *err) {
   if (rename(c->tmp, c->path) != 0) {
     int e = errno;
     fz_csv_abort(c);
@@ -37,7 +54,25 @@ fz_status fz_csv_commit(fz_csv_file *c, fz_error *err) {
                         strerror(e));
   }
   c->tmp[0] = '\0';
+  /* and the new directory entry; some file systems refuse fsync on a directory: ignored */
+  char d[4096];
+  snprintf(d, sizeof d, "%s", c->path);
+  char *slash = strrchr(d, '/');
+  if (slash)
+    slash[slash == d ? 1 : 0] = '\0';
+  else
+    snprintf(d, sizeof d, ".");
+  int fd = open(d, O_RDONLY | O_DIRECTORY);
+  if (fd >= 0) {
+    (void)fsync(fd);
+    close(fd);
+  }
   return FZ_OK;
+}
+
+fz_status fz_csv_commit(fz_csv_file *c, fz_error *err) {
+  fz_status st = fz_csv_finish(c, err);
+  return st == FZ_OK ? fz_csv_publish(c, err) : st;
 }
 
 void fz_csv_abort(fz_csv_file *c) {
@@ -50,5 +85,6 @@ void fz_csv_abort(fz_csv_file *c) {
 }
 
 void fz_csv_num(fz_csv_file *c, double x, int last) {
-  fprintf(c->f, "%.10g%c", x, last ? '\n' : ',');
+  if (fprintf(c->f, "%.10g%c", x, last ? '\n' : ',') < 0 && !c->err)
+    c->err = errno ? errno : EIO;
 }

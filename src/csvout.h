@@ -1,6 +1,7 @@
 /*
  * csvout.h -- CSV files written atomically (a temporary "<name>.tmp.<pid>",
- * renamed on success), like the HDF5 files.
+ * renamed on success), like the HDF5 files. fz_csv_open ignores SIGXFSZ so a
+ * file-size limit fails the write (EFBIG) instead of killing the process.
  */
 #ifndef FZ_CSVOUT_H
 #define FZ_CSVOUT_H
@@ -13,11 +14,16 @@ typedef struct {
   FILE *f;         /**< write rows here */
   char path[4096]; /**< final name */
   char tmp[4200];  /**< temporary name */
+  int err;         /**< errno of the first failed fz_csv_num, 0 if none */
 } fz_csv_file;
 
 /** Open the temporary for path. */
 fz_status fz_csv_open(fz_csv_file *c, const char *path, fz_error *err);
-/** Flush, close and rename over path (FZ_EIO if any write failed). */
+/** Flush, fsync and close the temporary; FZ_EIO (and the temporary deleted) if any write failed. */
+fz_status fz_csv_finish(fz_csv_file *c, fz_error *err);
+/** Rename a finished temporary over path (on failure it is deleted). */
+fz_status fz_csv_publish(fz_csv_file *c, fz_error *err);
+/** fz_csv_finish then fz_csv_publish. */
 fz_status fz_csv_commit(fz_csv_file *c, fz_error *err);
 /** Close and delete the temporary. Safe to call twice. */
 void fz_csv_abort(fz_csv_file *c);

@@ -5,35 +5,192 @@
 #include "h5out.h"
 
 #include <errno.h>
+#include <fcntl.h>
+#include <signal.h>
 #include <hdf5_hl.h>
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 #include <time.h>
 #include <unistd.h>
 
+/* A full disk under `ulimit -f` raises SIGXFSZ, which kills the process by default and leaves the
+ * temporary behind; ignored, the write fails with EFBIG and the run ends with a message instead. */
+static void ignore_sigxfsz(void) {
+  signal(SIGXFSZ, SIG_IGN);
+}
+
+/* HDF5's error stack says why a low-level write failed ("errno = 28, error message = 'No space
+ * left on device'"); copy that cause into buf ("" if there is none). Must run right after the
+ * failed call: the next API call clears the stack. */
+static herr_t find_cause(unsigned n, const H5E_error2_t *e, void *data) {
+  (void)n;
+  char *buf = data;
+  const char *m = e->desc ? strstr(e->desc, "error message = '") : NULL;
+  if (buf[0] || !m)
+    return 0;
+  m += strlen("error message = '");
+  const char *q = strchr(m, '\'');
+  size_t len = q ? (size_t)(q - m) : strlen(m);
+  if (len > 127)
+    len = 127;
+  memcpy(buf, m, len);
+  buf[len] = '\0';
+  return 0;
+}
+
+/* The final name of the file that holds loc: its temporary's name without ".tmp.<pid>". */
+static void final_name(hid_t loc, char *buf, size_t n) {
+  if (H5Fget_name(loc, buf, n) < 0) {
+    snprintf(buf, n, "HDF5 file");
+    return;
+  }
+  char *t = strstr(buf, ".tmp.");
+  for (char *next; t && (next = strstr(t + 1, ".tmp.")) != NULL;)
+    t = next;
+  if (t)
+    *t = '\0';
+}
+
+/* "FILE: cannot write WHAT /group/name[ of OBJ]: cause" for a failed call on loc; obj names the
+ * object an attribute belongs to (NULL for a dataset or group). The helpers below clear errno
+ * before their HDF5 calls, so a system error seen here is the failed call's. */
+static fz_status h5_fail(fz_error *err, hid_t loc, const char *what, const char *name,
+                         const char *obj) {
+  int e = errno;
+  char cause[128] = "";
+  H5Ewalk2(H5E_DEFAULT, H5E_WALK_UPWARD, find_cause, cause);
+  /* the high-level calls clear HDF5's stack while cleaning up; the system's reason survives */
+  if (!cause[0] && (e == ENOSPC || e == EFBIG || e == EDQUOT || e == EIO || e == EROFS))
+    snprintf(cause, sizeof cause, "%s", strerror(e));
+  char file[1024], group[1024] = "", target[2200];
+  final_name(loc, file, sizeof file);
+  if (H5Iget_name(loc, group, sizeof group) < 0 || strcmp(group, "/") == 0)
+    group[0] = '\0';
+  const char *leaf = obj ? obj : name;
+  if (strcmp(leaf, ".") == 0 || strcmp(leaf, "/") == 0)
+    snprintf(target, sizeof target, "%s", group[0] ? group : "/");
+  else if (leaf[0] == '/')
+    snprintf(target, sizeof target, "%s", leaf);
+  else
+    snprintf(target, sizeof target, "%s/%s", group, leaf);
+  if (obj)
+    return fz_error_set(err, FZ_EIO, "%s: cannot write %s %s of %s%s%s", file, what, name, target,
+                        cause[0] ? ": " : "", cause);
+  return fz_error_set(err, FZ_EIO, "%s: cannot write %s %s%s%s", file, what, target,
+                      cause[0] ? ": " : "", cause);
+}
+
+/* HDF5 1.10 frees a file's state when H5Fclose fails (a write error at the final flush: full
+ * disk, file-size limit) but keeps its id; its atexit handler then closes that id again and
+ * crashes (HDFGroup/hdf5#2257, fixed in 1.14). So HDF5's handler is replaced by ours, which shuts
+ * the library down only if no close has failed (after one, the process is about to exit 1 and
+ * the leftover memory does not matter). H5dont_atexit works only before HDF5's first call; if
+ * the program made one earlier, HDF5's own handler stays and the crash can come back. */
+static int h5_close_failed;
+
+static void h5_shutdown(void) {
+  if (!h5_close_failed)
+    H5close();
+}
+
+void fz_h5_init(void) {
+  static int done;
+  if (done)
+    return;
+  done = 1;
+  if (H5dont_atexit() >= 0)
+    atexit(h5_shutdown);
+}
+
+herr_t fz_h5_close_file(hid_t file) {
+  herr_t rc = H5Fclose(file);
+  if (rc < 0)
+    h5_close_failed = 1;
+  return rc;
+}
+
 fz_status fz_h5_create(fz_h5_file *f, const char *path, fz_error *err) {
+  fz_h5_init();
   /* our messages name the file and object; HDF5's stack dump would only add noise */
   H5Eset_auto2(H5E_DEFAULT, NULL, NULL);
+  ignore_sigxfsz();
   f->file = H5I_INVALID_HID;
+  f->tmp[0] = '\0';
   if (snprintf(f->path, sizeof f->path, "%s", path) >= (int)sizeof f->path)
     return fz_error_set(err, FZ_EIO, "%s: path too long", path);
   snprintf(f->tmp, sizeof f->tmp, "%s.tmp.%ld", path, (long)getpid());
-  f->file = H5Fcreate(f->tmp, H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
-  if (f->file < 0) {
+  /* strong close degree: H5Fclose closes every object still open, so the close in
+   * fz_h5_finish really writes the file out and its status is the final one (with the default,
+   * a forgotten group would keep the file open until exit, after the rename) */
+  hid_t fapl = H5Pcreate(H5P_FILE_ACCESS);
+  if (fapl < 0 || H5Pset_fclose_degree(fapl, H5F_CLOSE_STRONG) < 0) {
+    if (fapl >= 0)
+      H5Pclose(fapl);
     f->tmp[0] = '\0';
-    return fz_error_set(err, FZ_EIO, "%s: cannot create the HDF5 file (is the directory writable?)",
-                        path);
+    return fz_error_set(err, FZ_EIO, "%s: HDF5: cannot set up the file access properties", path);
+  }
+  errno = 0;
+  f->file = H5Fcreate(f->tmp, H5F_ACC_TRUNC, H5P_DEFAULT, fapl);
+  int e = errno;
+  H5Pclose(fapl);
+  if (f->file < 0) {
+    remove(f->tmp); /* H5Fcreate may have made the file before failing */
+    f->tmp[0] = '\0';
+    return fz_error_set(err, FZ_EIO, "%s: cannot create the HDF5 file: %s", path,
+                        e ? strerror(e) : "(is the directory writable?)");
   }
   return FZ_OK;
 }
 
-fz_status fz_h5_commit(fz_h5_file *f, fz_error *err) {
-  herr_t rc = H5Fclose(f->file);
+/* Make the rename durable: the directory entry reaches the disk too. Failures are ignored (some
+ * file systems refuse fsync on a directory); the file itself was synced before the rename. */
+static void sync_dir(const char *path) {
+  char d[4096];
+  snprintf(d, sizeof d, "%s", path);
+  char *slash = strrchr(d, '/');
+  if (slash)
+    slash[slash == d ? 1 : 0] = '\0';
+  else
+    snprintf(d, sizeof d, ".");
+  int fd = open(d, O_RDONLY | O_DIRECTORY);
+  if (fd >= 0) {
+    (void)fsync(fd);
+    close(fd);
+  }
+}
+
+fz_status fz_h5_finish(fz_h5_file *f, fz_error *err) {
+  char cause[128] = "";
+  errno = 0;
+  herr_t rc = H5Fflush(f->file, H5F_SCOPE_GLOBAL);
+  if (rc < 0)
+    H5Ewalk2(H5E_DEFAULT, H5E_WALK_UPWARD, find_cause, cause);
+  if (fz_h5_close_file(f->file) < 0 && rc >= 0) {
+    rc = -1;
+    H5Ewalk2(H5E_DEFAULT, H5E_WALK_UPWARD, find_cause, cause);
+  }
   f->file = H5I_INVALID_HID;
   if (rc < 0) {
     fz_h5_abort(f);
-    return fz_error_set(err, FZ_EIO, "%s: error closing the HDF5 file", f->path);
+    return fz_error_set(err, FZ_EIO, "%s: error writing the HDF5 file%s%s", f->path,
+                        cause[0] ? ": " : "", cause);
   }
+  /* the data on disk before the name: a crash after the rename must not leave a file that
+   * looks complete but is not */
+  int fd = open(f->tmp, O_RDONLY);
+  if (fd < 0 || fsync(fd) != 0) {
+    int e = errno;
+    if (fd >= 0)
+      close(fd);
+    fz_h5_abort(f);
+    return fz_error_set(err, FZ_EIO, "%s: error writing the HDF5 file: %s", f->path, strerror(e));
+  }
+  close(fd);
+  return FZ_OK;
+}
+
+fz_status fz_h5_publish(fz_h5_file *f, fz_error *err) {
   if (rename(f->tmp, f->path) != 0) {
     int e = errno;
     fz_h5_abort(f);
@@ -41,12 +198,20 @@ fz_status fz_h5_commit(fz_h5_file *f, fz_error *err) {
                         strerror(e));
   }
   f->tmp[0] = '\0';
+  sync_dir(f->path);
   return FZ_OK;
 }
 
+fz_status fz_h5_commit(fz_h5_file *f, fz_error *err) {
+  fz_status st = fz_h5_finish(f, err);
+  return st == FZ_OK ? fz_h5_publish(f, err) : st;
+}
+
 void fz_h5_abort(fz_h5_file *f) {
+  /* closed once, whatever the result: after a failed close the id must not be touched again
+   * (see h5_shutdown) */
   if (f->file >= 0)
-    H5Fclose(f->file);
+    fz_h5_close_file(f->file);
   f->file = H5I_INVALID_HID;
   if (f->tmp[0])
     remove(f->tmp);
@@ -54,70 +219,78 @@ void fz_h5_abort(fz_h5_file *f) {
 }
 
 fz_status fz_h5_group(hid_t loc, const char *name, hid_t *out, fz_error *err) {
+  errno = 0;
   hid_t lcpl = H5Pcreate(H5P_LINK_CREATE);
   if (lcpl < 0 || H5Pset_create_intermediate_group(lcpl, 1) < 0) {
+    fz_status st = h5_fail(err, loc, "group", name, NULL);
     if (lcpl >= 0)
       H5Pclose(lcpl);
-    return fz_error_set(err, FZ_EIO, "HDF5: cannot create group %s", name);
+    return st;
   }
   *out = H5Gcreate2(loc, name, lcpl, H5P_DEFAULT, H5P_DEFAULT);
+  fz_status st = *out < 0 ? h5_fail(err, loc, "group", name, NULL) : FZ_OK;
   H5Pclose(lcpl);
-  if (*out < 0)
-    return fz_error_set(err, FZ_EIO, "HDF5: cannot create group %s", name);
-  return FZ_OK;
+  return st;
 }
 
 static fz_status describe(hid_t loc, const char *name, const char *units, const char *description,
                           fz_error *err) {
+  errno = 0;
   if (H5LTset_attribute_string(loc, name, "units", units ? units : "1") < 0 ||
       H5LTset_attribute_string(loc, name, "description", description) < 0)
-    return fz_error_set(err, FZ_EIO, "HDF5: cannot write the attributes of %s", name);
+    return h5_fail(err, loc, "the attributes of", name, NULL);
   return FZ_OK;
 }
 
 fz_status fz_h5_vec(hid_t loc, const char *name, const double *data, size_t n, const char *units,
                     const char *description, fz_error *err) {
   hsize_t dims[1] = {n};
+  errno = 0;
   if (H5LTmake_dataset_double(loc, name, 1, dims, data) < 0)
-    return fz_error_set(err, FZ_EIO, "HDF5: cannot write dataset %s", name);
+    return h5_fail(err, loc, "dataset", name, NULL);
   return describe(loc, name, units, description, err);
 }
 
 fz_status fz_h5_matrix(hid_t loc, const char *name, const double *data, size_t rows, size_t cols,
                        const char *units, const char *description, fz_error *err) {
   hsize_t dims[2] = {rows, cols};
+  errno = 0;
   if (H5LTmake_dataset_double(loc, name, 2, dims, data) < 0)
-    return fz_error_set(err, FZ_EIO, "HDF5: cannot write dataset %s", name);
+    return h5_fail(err, loc, "dataset", name, NULL);
   return describe(loc, name, units, description, err);
 }
 
 fz_status fz_h5_ivec(hid_t loc, const char *name, const int *data, size_t n, const char *units,
                      const char *description, fz_error *err) {
   hsize_t dims[1] = {n};
+  errno = 0;
   if (H5LTmake_dataset_int(loc, name, 1, dims, data) < 0)
-    return fz_error_set(err, FZ_EIO, "HDF5: cannot write dataset %s", name);
+    return h5_fail(err, loc, "dataset", name, NULL);
   return describe(loc, name, units, description, err);
 }
 
 fz_status fz_h5_imatrix(hid_t loc, const char *name, const int *data, size_t rows, size_t cols,
                         const char *units, const char *description, fz_error *err) {
   hsize_t dims[2] = {rows, cols};
+  errno = 0;
   if (H5LTmake_dataset_int(loc, name, 2, dims, data) < 0)
-    return fz_error_set(err, FZ_EIO, "HDF5: cannot write dataset %s", name);
+    return h5_fail(err, loc, "dataset", name, NULL);
   return describe(loc, name, units, description, err);
 }
 
 fz_status fz_h5_scalar(hid_t loc, const char *name, double value, const char *units,
                        const char *description, fz_error *err) {
+  errno = 0;
   if (H5LTmake_dataset_double(loc, name, 0, NULL, &value) < 0)
-    return fz_error_set(err, FZ_EIO, "HDF5: cannot write dataset %s", name);
+    return h5_fail(err, loc, "dataset", name, NULL);
   return describe(loc, name, units, description, err);
 }
 
 fz_status fz_h5_string(hid_t loc, const char *name, const char *value, const char *description,
                        fz_error *err) {
+  errno = 0;
   if (H5LTmake_dataset_string(loc, name, value) < 0)
-    return fz_error_set(err, FZ_EIO, "HDF5: cannot write dataset %s", name);
+    return h5_fail(err, loc, "dataset", name, NULL);
   return describe(loc, name, "1", description, err);
 }
 
@@ -126,11 +299,12 @@ fz_status fz_h5_strings(hid_t loc, const char *name, const char *const *values, 
   hsize_t dims[1] = {n};
   hid_t type = H5Tcopy(H5T_C_S1), space = H5I_INVALID_HID, ds = H5I_INVALID_HID;
   fz_status st = FZ_OK;
+  errno = 0;
   if (type < 0 || H5Tset_size(type, H5T_VARIABLE) < 0 ||
       (space = H5Screate_simple(1, dims, NULL)) < 0 ||
       (ds = H5Dcreate2(loc, name, type, space, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT)) < 0 ||
       (n > 0 && H5Dwrite(ds, type, H5S_ALL, H5S_ALL, H5P_DEFAULT, values) < 0))
-    st = fz_error_set(err, FZ_EIO, "HDF5: cannot write dataset %s", name);
+    st = h5_fail(err, loc, "dataset", name, NULL);
   if (ds >= 0)
     H5Dclose(ds);
   if (space >= 0)
@@ -144,22 +318,25 @@ fz_status fz_h5_strings(hid_t loc, const char *name, const char *const *values, 
 
 fz_status fz_h5_attr_string(hid_t loc, const char *obj, const char *name, const char *value,
                             fz_error *err) {
+  errno = 0;
   if (H5LTset_attribute_string(loc, obj, name, value) < 0)
-    return fz_error_set(err, FZ_EIO, "HDF5: cannot write attribute %s of %s", name, obj);
+    return h5_fail(err, loc, "attribute", name, obj);
   return FZ_OK;
 }
 
 fz_status fz_h5_attr_double(hid_t loc, const char *obj, const char *name, double value,
                             fz_error *err) {
+  errno = 0;
   if (H5LTset_attribute_double(loc, obj, name, &value, 1) < 0)
-    return fz_error_set(err, FZ_EIO, "HDF5: cannot write attribute %s of %s", name, obj);
+    return h5_fail(err, loc, "attribute", name, obj);
   return FZ_OK;
 }
 
 fz_status fz_h5_attr_long(hid_t loc, const char *obj, const char *name, long long value,
                           fz_error *err) {
+  errno = 0;
   if (H5LTset_attribute_long_long(loc, obj, name, &value, 1) < 0)
-    return fz_error_set(err, FZ_EIO, "HDF5: cannot write attribute %s of %s", name, obj);
+    return h5_fail(err, loc, "attribute", name, obj);
   return FZ_OK;
 }
 

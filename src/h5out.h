@@ -5,7 +5,10 @@
  * (PRODUCT.md, Output). Files are written atomically: the data go to
  * "<name>.tmp.<pid>" and fz_h5_commit() renames it over <name>, so a crash
  * or a failure never leaves a file that looks complete; fz_h5_abort() deletes
- * the temporary.
+ * the temporary. A program writing several files finishes them all
+ * (fz_h5_finish) before publishing any, so a failure leaves none of them.
+ * SIGXFSZ is ignored from fz_h5_create on: a file-size limit makes the write
+ * fail with a message instead of killing the process.
  *
  * All functions return FZ_OK or FZ_EIO with a message naming the object.
  * HDF5's own error stack printing is switched off by fz_h5_create.
@@ -24,9 +27,20 @@ typedef struct {
   char tmp[4200];  /**< temporary name */
 } fz_h5_file;
 
+/** Take over HDF5's exit handler (HDF5 1.10 crashes at exit after a failed H5Fclose,
+ * HDFGroup/hdf5#2257): the library is shut down at exit only if no fz_h5_close_file failed.
+ * Effective only before the first HDF5 call; fz_h5_create calls it. */
+void fz_h5_init(void);
+/** H5Fclose that records a failure for fz_h5_init's exit handler; never touch file again. */
+herr_t fz_h5_close_file(hid_t file);
+
 /** Create the temporary file for path (truncating any stale temporary). */
 fz_status fz_h5_create(fz_h5_file *f, const char *path, fz_error *err);
-/** Close and rename the temporary over the final name. */
+/** Flush, close and fsync the temporary (on failure it is deleted and FZ_EIO returned). */
+fz_status fz_h5_finish(fz_h5_file *f, fz_error *err);
+/** Rename a finished temporary over the final name (on failure it is deleted). */
+fz_status fz_h5_publish(fz_h5_file *f, fz_error *err);
+/** fz_h5_finish then fz_h5_publish. */
 fz_status fz_h5_commit(fz_h5_file *f, fz_error *err);
 /** Close (if open) and delete the temporary. Safe to call twice. */
 void fz_h5_abort(fz_h5_file *f);

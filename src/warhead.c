@@ -238,7 +238,12 @@ static fz_status segment_check(const fz_munition *m, int k, fz_error *err) {
       total += g->mass_counts[i];
     }
     if (!(total > 0))
-      return fz_error_set(err, FZ_EINPUT, "segment[%d].mass_counts: all zero", k);
+      return fz_error_set(
+          err, FZ_EINPUT,
+          "segment[%d].mass_counts: every bin of the mass table counts 0 fragments: "
+          "nothing to sample (for an inert segment set fill = "
+          "\"none\" instead)",
+          k);
   } else if (g->fill != FZ_FILL_NONE && g->mott_mu <= 0) {
     const double B = g->mott_b > 0 ? g->mott_b : m->explosive.mott_b;
     if (!(B > 0))
