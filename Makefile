@@ -31,6 +31,22 @@ else
 BUILD   := build/rel
 endif
 
+# ---- MPI (issue 4) ----
+# make MPI=1  builds with mpicc and -DFZ_MPI in build/mpi: the program bin/fragzone-mpi
+#   (ranks share the fragments' blocks, rank 0 writes the file; docs/cluster.md) and
+#   lib/libfragzone-mpi.a, beside the serial bin/fragzone and lib/libfragzone.a. Only
+#   src/mpi_farm.c and the hazard command use MPI; without MPI=1 no MPI header is needed.
+#   Needs openmpi-bin libopenmpi-dev (scripts/install-deps.sh --mpi).
+LIB_OUT := lib/libfragzone.a
+ifeq ($(MPI),1)
+CC      := mpicc
+CFLAGS  += -DFZ_MPI
+BUILD   := build/mpi
+override PROG := bin/fragzone-mpi
+LIB_OUT := lib/libfragzone-mpi.a
+endif
+# ---- end of MPI ----
+
 LIB_SRC := $(filter-out src/main.c,$(wildcard src/*.c))
 LIB_OBJ := $(patsubst src/%.c,$(BUILD)/src/%.o,$(LIB_SRC))
 LIB     := $(BUILD)/libfragzone.a
@@ -49,7 +65,7 @@ endif
 .PHONY: all test lint format bench demo paper deps clean check-symbols
 
 all: $(LIB) $(PROG)
-	@mkdir -p lib && cp $(LIB) lib/libfragzone.a
+	@mkdir -p lib && cp $(LIB) $(LIB_OUT)
 
 $(BUILD)/src/%.o: src/%.c $(wildcard include/*.h) $(wildcard src/*.h)
 	@mkdir -p $(dir $@)
@@ -176,3 +192,25 @@ fuzz-merge: $(FUZZ_BINS)
 # the replay test #includes the harnesses: rebuild it when they change
 $(BUILD)/tests/test_fuzz_replay.o: $(wildcard tests/fuzz/*.c tests/fuzz/*.h) src/cmd_flight.c
 # ---- end of fuzzing ----
+
+# ---- memcheck (issue 5) ----
+# make memcheck  valgrind memcheck of the release program (-O2 -g) on the paper fragment's full
+#   trajectory (HDF5 + CSV + JSON) and a tiny hazard run (8 flights, 1 thread, /fragments).
+#   Any memory error and any leak of any kind, even "still reachable", fails the target; the
+#   only exceptions are the library-internal blocks of libgomp and thread-safe HDF5 named in
+#   tests/valgrind.supp. About 15 s. Not with SAN=1 (valgrind cannot run ASan binaries).
+MEMCHECK_DIR := build/memcheck
+VALGRIND     := valgrind --quiet --leak-check=full --show-leak-kinds=all --errors-for-leak-kinds=all \
+                --error-exitcode=1 --suppressions=tests/valgrind.supp
+.PHONY: memcheck
+memcheck: $(PROG)
+	@if [ "$(SAN)" = 1 ]; then echo "make memcheck: run it without SAN=1"; exit 1; fi
+	@command -v valgrind >/dev/null 2>&1 || { echo "make memcheck: valgrind not found" \
+	  "(apt-get install valgrind)"; exit 1; }
+	@mkdir -p $(MEMCHECK_DIR)
+	$(VALGRIND) $(PROG) trajectory configs/paper-fragment.cfg -o $(MEMCHECK_DIR)/trajectory.h5 \
+	  --csv $(MEMCHECK_DIR)/trajectory.csv --json > /dev/null
+	$(VALGRIND) $(PROG) hazard configs/demo.cfg --set simulation.samples=4 \
+	  --set fragments.strata=2 --threads 1 --fragments --json -o $(MEMCHECK_DIR)/hazard.h5 > /dev/null
+	@echo "memcheck: no memory errors, no leaks"
+# ---- end of memcheck ----

@@ -362,6 +362,7 @@ typedef struct {
   fz_metric fragments_real;         /**< sum of the weights of all flights, per event */
   long flights, flights_landed, flights_tmax, flights_failed;
   double weight_tmax, weight_failed; /**< real fragments per event lost to t_max / failures */
+  long rounds;                       /**< rounds the weights were divided by (fz_zone_set_rounds) */
 } fz_zone_metrics;
 
 /** The accumulator's results; arrays belong to the fz_zone (valid until
@@ -406,8 +407,27 @@ void fz_zone_free(fz_zone *z);
  *  fixed order (e.g. segment by segment, index by index) for bit-identical
  *  results with any thread count. FZ_EINPUT for a malformed record. */
 fz_status fz_zone_add(fz_zone *z, const fz_zone_record *r, fz_error *err);
-/** Compute grids, profiles and metrics from what was added so far. */
+/** Compute grids, profiles and metrics from what was added so far (may be called
+ *  again after more fz_zone_add: it only reads the sums). */
 fz_status fz_zone_finish(fz_zone *z, fz_zone_output *out, fz_error *err);
+
+/** Rounds: records of R independent full sample sets (each set's weights summing to
+ *  the real count) stand for R events, so fz_zone_finish divides every weight sum by
+ *  R (squared sums by R^2; quantiles, energies and counts are unchanged). Default 1,
+ *  which leaves every result bit-identical to a zone that never heard of rounds.
+ *  FZ_EINPUT outside [1, 1e9]. */
+fz_status fz_zone_set_rounds(fz_zone *z, long rounds, fz_error *err);
+long fz_zone_rounds(const fz_zone *z);
+
+/** The accumulator's complete state (every sum and counter, not the outputs) as a byte
+ *  image of fz_zone_state_size bytes: fz_zone_state_save writes it, fz_zone_state_load
+ *  restores it bit for bit into a zone created with the same fz_zone_opts (FZ_EINPUT,
+ *  naming the mismatch, for another size, version or setting). A zone restored so and
+ *  fed the remaining records gives results identical to the uninterrupted zone's. The
+ *  image is in the machine's native layout: for checkpoints read by the same build. */
+size_t fz_zone_state_size(const fz_zone *z);
+void fz_zone_state_save(const fz_zone *z, void *buf);
+fz_status fz_zone_state_load(fz_zone *z, const void *buf, size_t size, fz_error *err);
 
 /** The radius where a ring profile y (n values at centres r, ring edges
  *  edges[0..n]) last falls below threshold: the outermost ring a with
@@ -427,26 +447,42 @@ double fz_jackknife_se(const double *theta_minus, int G);
 /* ------------------------------------------------------------------ */
 
 /*
- * fz_farm_run flies the sampler's fragments in a fixed order, segment by
- * segment (inert segments skipped), index by index, and adds each flight to
- * an fz_zone. Fragments go in blocks of `block`: the block's flights run on
+ * The farm flies the sampler's fragments in a fixed order, segment by segment
+ * (inert segments skipped), index by index, and adds each flight to an
+ * fz_zone. Fragments go in blocks of `block`: the block's flights run on
  * OpenMP threads (one fz_solver per thread, created once and reused), each
  * into its slot of a per-block array; after the block one thread adds the
  * slots to the zone in order and hands them to the record callback. The zone
  * therefore sees the same records in the same order whatever the thread
- * count: results are bit-identical for any number of threads.
+ * count (or, with the MPI driver, the rank count): results are bit-identical.
+ *
+ * Rounds (convergence-based stopping). A run is R rounds; round r is a full
+ * set of `samples` fragments per segment drawn with its own Philox seed
+ * fz_round_seed(seed, r) (round 0 uses the seed itself, so a one-round run is
+ * exactly the classic run), and the zone divides the weights by R
+ * (fz_zone_set_rounds). Whole rounds keep the log-mass stratification intact
+ * (every round has every stratum at its full sample count and the jackknife
+ * groups index mod G see each stratum equally), where adding samples to one
+ * set would re-cut its strata and change every earlier fragment. With
+ * target_stderr the farm stops after the first round whose HFD (ground) has a
+ * relative standard error below the target, or when the next round would
+ * exceed max_flights / rounds: the decision is taken on the zone's results
+ * at round ends only, so a run that stopped after R rounds is bit-identical to
+ * a fixed run of R rounds.
  *
  * A flight the solver could not finish (FZ_ESOLVER: CVODE failed, or the step
  * limit was hit) is added to the zone as failed (counted, not binned) and its
  * reason tallied by CVODE flag name in fz_farm_stats; the run goes on. Any
  * other error (bad input, out of memory) stops the run after the block in
  * flight, with the fragment named in the message.
+ *
+ * Memory is bounded by the block and the zone, whatever the number of flights.
  */
 
 /** How the farm flies. */
 typedef struct {
-  long samples;          /**< fragments per segment: the fz_frag_opts.samples the sampler
-                              was built with (checked against it). Default 0: must be set. */
+  long samples;          /**< fragments per segment per round: the fz_frag_opts.samples the
+                              sampler was built with (checked against it). Default 0: must be set. */
   int threads;           /**< OpenMP threads; 0 = omp_get_max_threads(). Default 0. */
   long block;            /**< fragments per block. Default 1024. */
   fz_aero_model aero;    /**< every fragment's aerodynamics (a new fz_aero per fragment:
@@ -455,6 +491,14 @@ typedef struct {
   fz_flight_opts flight; /**< solver and ground settings; its rings and ring origin are
                               replaced by the zone's (fz_zone_flight_rings, zone centre)
                               and dt_out by 0. Default fz_flight_opts_default. */
+  long rounds;           /**< rounds to fly (target_stderr = 0), or the most rounds
+                              (target_stderr > 0). 1 to 1e6. Default 1. */
+  double target_stderr;  /**< > 0: stop at the first round end where hfd_ground_m has
+                              se / value < target_stderr (value > 0, not beyond the grid).
+                              Default 0: fly every round. */
+  long max_flights;      /**< flight budget: no round is started that would take the flights
+                              past it (at least one round is flown; 0 = no budget but the
+                              rounds). Default 0. */
 } fz_farm_opts;
 
 void fz_farm_opts_default(fz_farm_opts *o);
@@ -462,6 +506,7 @@ void fz_farm_opts_default(fz_farm_opts *o);
 /** One finished flight, as the record callback sees it. */
 typedef struct {
   fz_fragment frag;    /**< as drawn (weight, mass, shape, launch direction and state) */
+  long round;          /**< the round it belongs to */
   fz_end end;          /**< ground, t_max or failed */
   double t;            /**< end time [s] */
   double x, y, z;      /**< end position [m] */
@@ -470,14 +515,15 @@ typedef struct {
   double impact_angle; /**< angle of v below the horizontal at the end [rad] */
   long steps;          /**< CVODE steps */
   int cvode_flag;      /**< when failed */
+  int failure;         /**< when failed: its index in fz_farm_stats.reasons; -1 otherwise */
   char reason[160];    /**< when failed: "CV_FLAG_NAME: message" */
 } fz_farm_flight;
 
 /** Called for every flight in fragment order from one thread; non-zero aborts the run
- *  (fz_farm_run then returns FZ_EIO with "stopped by the record callback"). */
+ *  (the run then returns FZ_EIO with "stopped by the record callback"). */
 typedef int (*fz_farm_record_fn)(void *user, const fz_farm_flight *f);
-/** Called after every block from one thread: flights done of total, seconds since the
- *  start; non-zero aborts the run (FZ_EIO). */
+/** Called after every block from one thread: flights done of total (planned: rounds x
+ *  fragments per round), seconds since the start; non-zero aborts the run (FZ_EIO). */
 typedef int (*fz_farm_progress_fn)(void *user, long done, long total, double elapsed_s);
 
 #define FZ_FARM_MAX_REASONS 16
@@ -489,32 +535,104 @@ typedef struct {
   char first[160]; /**< the first such flight's reason, with its segment and index */
 } fz_farm_failure;
 
-/** What a run did. */
+/** What a run did. A plain struct: a checkpoint may keep it as bytes. */
 typedef struct {
   long flights;  /**< fragments flown */
   long failed;   /**< of which failed (also in the zone's metrics) */
   long tmax;     /**< still airborne at t_max */
   int n_reasons; /**< kinds of failure (beyond FZ_FARM_MAX_REASONS - 1: "other") */
   fz_farm_failure reasons[FZ_FARM_MAX_REASONS];
-  int threads;   /**< threads used */
-  double wall_s; /**< wall-clock time of the flights [s] */
+  int threads;   /**< threads used (per rank) */
+  int ranks;     /**< MPI ranks (1 without MPI) */
+  double wall_s; /**< wall-clock time of the flights [s] (summed over resumed sessions) */
   double flights_per_s;
-  long steps; /**< CVODE steps over all flights */
+  long steps;        /**< CVODE steps over all flights */
+  long rounds;       /**< rounds completed */
+  double rel_stderr; /**< hfd_ground_m se / value after the last round (NAN: value 0) */
+  int converged;     /**< target_stderr > 0: 1 if it was reached */
 } fz_farm_stats;
 
-/** Number of fragments fz_farm_run flies: samples x the non-inert segments. */
+/** Number of fragments one round flies: samples x the non-inert segments. */
 long fz_farm_fragments(const fz_sampler *s, long samples);
+/** The Philox seed of round r: the seed itself for r = 0; for r > 0 a 64-bit mix of
+ *  (seed, r) (splitmix64), so every round's fragments are independent of the others. */
+uint64_t fz_round_seed(uint64_t seed, long round);
 
 /**
- * Fly every fragment of s into zone (created with zo) and fill stats.
- * record and progress may be NULL. The zone's centre should be the burst
- * point below the munition (ring distances and azimuths are measured from
- * it). FZ_EINPUT before any flight if a launch point lies below the ground
+ * Fly every fragment of s into zone (created with zo) and fill stats: one round
+ * (o->rounds must be 1; several rounds need fz_farm_create, which draws each
+ * round's sampler). record and progress may be NULL. The zone's centre should be
+ * the burst point below the munition (ring distances and azimuths are measured
+ * from it). FZ_EINPUT before any flight if a launch point lies below the ground
  * plane (the munition is too low for its casing).
  */
 fz_status fz_farm_run(const fz_sampler *s, const fz_zone_opts *zo, fz_zone *zone,
                       const fz_farm_opts *o, fz_farm_record_fn record, fz_farm_progress_fn progress,
                       void *user, fz_farm_stats *stats, fz_error *err);
+
+/* ---- The farm in pieces: for resumable and distributed (MPI) drivers ---- */
+
+/** A farm: the plan (rounds of fragments in blocks), a solver per thread, the block's
+ *  slots. */
+typedef struct fz_farm fz_farm;
+
+/** Where a run stands: the zone holds every fragment of the rounds before `round` and
+ *  fragments [0, next) of `round` (next may equal the round's fragment count: the
+ *  round is complete and its stopping decision not yet taken). */
+typedef struct {
+  long round;
+  long next;
+} fz_farm_position;
+
+/** Called after every block is in the zone, from one thread, with the position after
+ *  it and the stats so far: the place to checkpoint (save the zone's state, the stats
+ *  and the position). Non-zero aborts the run (FZ_EIO). */
+typedef int (*fz_farm_block_fn)(void *user, const fz_farm_position *pos, const fz_farm_stats *st);
+
+typedef struct {
+  fz_farm_record_fn record;     /**< per flight, may be NULL */
+  fz_farm_progress_fn progress; /**< per block, may be NULL */
+  fz_farm_block_fn block;       /**< per block, after progress; may be NULL */
+  void *user;
+} fz_farm_hooks;
+
+/** Check the settings and build a farm for the munition's fragments (m and fo as for
+ *  fz_sampler_create; both are copied by the samplers, m's segments need only outlive
+ *  the farm). Rounds draw with fz_round_seed(seed, r). */
+fz_farm *fz_farm_create(const fz_munition *m, const fz_frag_opts *fo, uint64_t seed,
+                        const fz_zone_opts *zo, const fz_farm_opts *o, fz_error *err);
+void fz_farm_free(fz_farm *f);
+/** Fragments per round, fragments per block, threads, planned rounds. */
+long fz_farm_round_fragments(const fz_farm *f);
+long fz_farm_block_size(const fz_farm *f);
+int fz_farm_threads(const fz_farm *f);
+long fz_farm_max_rounds(const fz_farm *f);
+
+/** Make round r current (its sampler) and check its launch points (FZ_EINPUT for a
+ *  launch below the ground, naming the fragment). */
+fz_status fz_farm_round(fz_farm *f, long round, fz_error *err);
+/** Fly fragments [start, start + n) of the current round (1 <= n <= block) into the
+ *  slots, on the farm's threads. Errors stay in the slots until fz_farm_commit. */
+void fz_farm_fly(fz_farm *f, long start, long n);
+/** The slots of the last fz_farm_fly (or fz_farm_unpack) as bytes, for another rank:
+ *  returns the size; writes buf only if cap is at least that. */
+size_t fz_farm_pack(const fz_farm *f, void *buf, size_t cap);
+/** Fill the slots from fz_farm_pack bytes of a farm of the same build and settings. */
+fz_status fz_farm_unpack(fz_farm *f, const void *buf, size_t size, fz_error *err);
+/** Add the slots to zone in fragment order, call record for each, update stats. The
+ *  first hard error of a slot is returned. */
+fz_status fz_farm_commit(fz_farm *f, fz_zone *zone, fz_farm_record_fn record, void *user,
+                         fz_farm_stats *stats, fz_error *err);
+/** After `rounds_done` complete rounds are in zone: set the zone's rounds and decide.
+ *  Returns 1 to stop (every round flown, target reached, or the budget spent), 0 to
+ *  fly another round; fills stats->rounds, rel_stderr, converged. */
+int fz_farm_round_end(fz_farm *f, fz_zone *zone, long rounds_done, fz_farm_stats *stats);
+
+/** The serial driver: from the start (from = NULL: stats are zeroed) or from a
+ *  restored position (the zone's state and *stats as checkpointed), block after
+ *  block, round after round, until the stopping rule says so. */
+fz_status fz_farm_drive(fz_farm *f, fz_zone *zone, const fz_farm_position *from,
+                        const fz_farm_hooks *h, fz_farm_stats *stats, fz_error *err);
 
 #ifdef __cplusplus
 }

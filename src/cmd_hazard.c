@@ -29,9 +29,13 @@
 #include "config.h"
 #include "fz_hazard.h"
 #include "h5out.h"
+#include "h5stream.h"
+#include "mpi_farm.h"
 
 #include <errno.h>
+#include <hdf5_hl.h>
 #include <math.h>
+#include <omp.h>
 #include <stdint.h>
 #include <stdlib.h>
 #include <string.h>
@@ -449,7 +453,31 @@ const fz_cfg_key fz_cfg_schema_hazard[] = {
      .n_def = 1,
      .def = {0},
      .unit = "",
-     .doc = "Write /fragments, one row per flight (--fragments)."},
+     .doc = "Write /fragments, one row per flight (--fragments), in chunks as the run goes."},
+    {.path = "simulation.rounds",
+     .type = FZ_CFG_INT,
+     .def_str = "1 (100 with target_stderr)",
+     .lo = 1,
+     .hi = 1e6,
+     .unit = "",
+     .doc = "Rounds: each a full set of samples per segment with its own seed, the weights "
+            "divided by the number of rounds (--rounds). With target_stderr: the most rounds "
+            "(default then 100)."},
+    {.path = "simulation.target_stderr",
+     REAL1(0.0),
+     .lo = 0,
+     .hi = 1,
+     .flags = FZ_CFG_HI_OPEN,
+     .unit = "",
+     .doc = "> 0: keep adding rounds until the relative standard error of hfd_ground_m is "
+            "below it, or the rounds or max_flights are spent (--target-stderr); 0 = off."},
+    {.path = "simulation.max_flights",
+     INT1(0),
+     .lo = 0,
+     .hi = 1e15,
+     .unit = "",
+     .doc = "Flight budget with target_stderr: no round is started that would pass it "
+            "(--max-flights); 0 = no budget but the rounds."},
     /* zone: MODEL.md sec. 8 */
     {.path = "zone.half_extent",
      REAL1(500.0),
@@ -555,7 +583,8 @@ static const fz_cfg_key *const *hazard_schemas(void) {
 
 static const char hazard_help[] =
     "usage: fragzone hazard CONFIG [-o zone.h5] [--threads N] [--seed S] [--samples N]\n"
-    "                       [--fragments] [--set g.key=value]... [--json]\n"
+    "                       [--fragments] [--set g.key=value]... [--json] [--resume]\n"
+    "                       [--rounds N] [--target-stderr X [--max-flights N]]\n"
     "\n"
     "Monte Carlo danger zone of a munition (MODEL.md sec. 7-8): every sampled fragment\n"
     "flown in 6DOF, impacts and ring crossings binned into grids, with HFD, lethal\n"
@@ -572,7 +601,17 @@ static const char hazard_help[] =
     "  --set group.key=val  override a config setting (repeatable), e.g.\n"
     "                       --set simulation.aero=point-mass --set segments.[0].t_wall_mm=9\n"
     "  --json               print the metrics as JSON on stdout (as 'fragzone report --json')\n"
+    "  --resume             continue the killed run whose FILE.partial is there (same config,\n"
+    "                       --set options and settings; the thread count may differ); the\n"
+    "                       result is identical to an uninterrupted run's. Without it a\n"
+    "                       FILE.partial is replaced\n"
+    "  --rounds N           N rounds of fresh samples, weights / N (simulation.rounds)\n"
+    "  --target-stderr X    add rounds until HFD's relative standard error is below X\n"
+    "                       (simulation.target_stderr), at most --rounds (default 100) or\n"
+    "  --max-flights N      flights (simulation.max_flights)\n"
     "\n"
+    "While it runs the output is FILE.partial, with a checkpoint after every block (and\n"
+    "/fragments appended in chunks); it is renamed to FILE when complete.\n"
     "Progress goes to stderr when it is a terminal; a one-line summary at the end always.\n"
     "Results are identical for any thread count with the same seed. Flights the solver\n"
     "cannot finish are counted (with CVODE's reason) in /metrics, not dropped.\n"
@@ -590,6 +629,7 @@ typedef struct {
   const char *config;
   const char *h5;
   int json;
+  int resume;
   int n_ov;
   fz_override ov[MAX_OVERRIDES];
   char ov_path[MAX_OVERRIDES][96];
@@ -632,7 +672,8 @@ static int parse_hazard_args(int argc, char **argv, hazard_args *a) {
   memset(a, 0, sizeof *a);
   /* flag overrides go after every --set, whatever the order on the line: the
    * dedicated options win */
-  const char *threads = NULL, *seed = NULL, *samples = NULL;
+  const char *threads = NULL, *seed = NULL, *samples = NULL, *rounds = NULL, *target = NULL,
+             *budget = NULL;
   int fragments = 0;
   for (int i = 1; i < argc; i++) {
     const char *s = argv[i];
@@ -648,20 +689,23 @@ static int parse_hazard_args(int argc, char **argv, hazard_args *a) {
       fragments = 1;
       continue;
     }
-    if (strcmp(s, "--resume") == 0)
-      return fz_cli_usage_error("hazard", "--resume is not implemented yet (a later release "
-                                          "resumes a killed run); run again without it");
+    if (strcmp(s, "--resume") == 0) {
+      a->resume = 1;
+      continue;
+    }
     if (s[0] != '-' || s[1] == '\0') {
       if (a->config)
         return fz_cli_usage_error("hazard", "unexpected argument '%s' (one CONFIG only)", s);
       a->config = s;
       continue;
     }
-    static const char *const names[] = {"-o",        "--output", "--set",
-                                        "--threads", "--seed",   "--samples"};
+    static const char *const names[] = {"-o",        "--output",        "--set",
+                                        "--threads", "--seed",          "--samples",
+                                        "--rounds",  "--target-stderr", "--max-flights"};
+    enum { N_NAMES = sizeof names / sizeof names[0] };
     int which = -1;
     const char *val = NULL;
-    for (int k = 0; k < 6 && which < 0; k++) {
+    for (int k = 0; k < N_NAMES && which < 0; k++) {
       size_t n = strlen(names[k]);
       if (strcmp(s, names[k]) == 0) {
         if (i + 1 >= argc)
@@ -689,8 +733,14 @@ static int parse_hazard_args(int argc, char **argv, hazard_args *a) {
       threads = val;
     } else if (which == 4) {
       seed = val;
-    } else {
+    } else if (which == 5) {
       samples = val;
+    } else if (which == 6) {
+      rounds = val;
+    } else if (which == 7) {
+      target = val;
+    } else {
+      budget = val;
     }
   }
   if (!a->config)
@@ -709,6 +759,14 @@ static int parse_hazard_args(int argc, char **argv, hazard_args *a) {
     return rc;
   if (fragments &&
       (rc = add_flag_override(a, "--fragments", "simulation.fragments_table", "true", 0)) >= 0)
+    return rc;
+  if (rounds && (rc = add_flag_override(a, "--rounds", "simulation.rounds", rounds, 1)) >= 0)
+    return rc;
+  if (target &&
+      (rc = add_flag_override(a, "--target-stderr", "simulation.target_stderr", target, 0)) >= 0)
+    return rc;
+  if (budget &&
+      (rc = add_flag_override(a, "--max-flights", "simulation.max_flights", budget, 1)) >= 0)
     return rc;
   /* a wrong output directory is bad usage, found before a possibly long run */
   return check_out_dir("hazard", a->h5);
@@ -1161,6 +1219,9 @@ static fz_status build_scenario(const fz_config *c, scenario *sc, fz_error *err)
   if ((st = fz_config_build_atmosphere(c, &fa->atm, err)) != FZ_OK ||
       (st = fz_config_build_flight_opts(c, &fa->flight, err)) != FZ_OK)
     return st;
+  fa->target_stderr = get_real(c, "simulation.target_stderr", 0.0);
+  fa->rounds = get_int(c, "simulation.rounds", fa->target_stderr > 0 ? 100 : 1);
+  fa->max_flights = get_int(c, "simulation.max_flights", 0);
   sc->seed = (uint64_t)get_int(c, "simulation.seed", 1);
   int ft = 0;
   fz_config_get_bool(c, "simulation.fragments_table", &ft);
@@ -1172,13 +1233,7 @@ static fz_status build_scenario(const fz_config *c, scenario *sc, fz_error *err)
 /* Running                                                             */
 /* ------------------------------------------------------------------ */
 
-/* One /fragments row. */
-typedef struct {
-  int segment, status;
-  long index;
-  double v[20];
-} frag_row;
-
+/* The /fragments columns: segment, index, round, the FR_ doubles, status, failure. */
 enum {
   FR_WEIGHT,
   FR_MASS,
@@ -1201,62 +1256,138 @@ enum {
   FR_N
 };
 
-static const struct {
-  const char *name, *units, *desc;
-} frag_cols[FR_N] = {
-    {"weight", "1", "real fragments per event this flight stands for"},
-    {"mass", "kg", "fragment mass"},
-    {"a", "m", "semi-axis a (body xi)"},
-    {"b", "m", "semi-axis b (body eta)"},
-    {"c", "m", "semi-axis c (body zeta)"},
-    {"v0", "m/s", "launch speed relative to the munition (Gurney, with scatter)"},
-    {"dir_x", "1", "launch direction x (unit, Earth frame, relative to the munition)"},
-    {"dir_y", "1", "launch direction y"},
-    {"dir_z", "1", "launch direction z"},
-    {"spin_x", "rad/s", "initial body angular velocity about xi"},
-    {"spin_y", "rad/s", "initial body angular velocity about eta"},
-    {"spin_z", "rad/s", "initial body angular velocity about zeta"},
-    {"impact_x", "m", "end position x (impact point when status = 0)"},
-    {"impact_y", "m", "end position y"},
-    {"impact_t", "s", "end time (time of flight when status = 0)"},
-    {"impact_speed", "m/s", "speed at the end"},
-    {"impact_energy", "J", "translational kinetic energy at the end"},
-    {"impact_angle", "degrees", "angle of the velocity below the horizontal at the end"},
+enum { FC_SEGMENT, FC_INDEX, FC_ROUND, FC_D0, FC_STATUS = FC_D0 + FR_N, FC_FAILURE, FC_N };
+
+static const fz_h5s_col frag_cols[FC_N] = {
+    {"segment", "1", "segment index", 1},
+    {"index", "1", "fragment index within its segment (and round)", 0},
+    {"round", "1", "round of the fragment (its seed: fz_round_seed(seed, round))", 1},
+    {"weight", "1",
+     "real fragments per event this flight stands for, in its round (the grids divide by "
+     "the root attribute rounds)",
+     0},
+    {"mass", "kg", "fragment mass", 0},
+    {"a", "m", "semi-axis a (body xi)", 0},
+    {"b", "m", "semi-axis b (body eta)", 0},
+    {"c", "m", "semi-axis c (body zeta)", 0},
+    {"v0", "m/s", "launch speed relative to the munition (Gurney, with scatter)", 0},
+    {"dir_x", "1", "launch direction x (unit, Earth frame, relative to the munition)", 0},
+    {"dir_y", "1", "launch direction y", 0},
+    {"dir_z", "1", "launch direction z", 0},
+    {"spin_x", "rad/s", "initial body angular velocity about xi", 0},
+    {"spin_y", "rad/s", "initial body angular velocity about eta", 0},
+    {"spin_z", "rad/s", "initial body angular velocity about zeta", 0},
+    {"impact_x", "m", "end position x (impact point when status = 0)", 0},
+    {"impact_y", "m", "end position y", 0},
+    {"impact_t", "s", "end time (time of flight when status = 0)", 0},
+    {"impact_speed", "m/s", "speed at the end", 0},
+    {"impact_energy", "J", "translational kinetic energy at the end", 0},
+    {"impact_angle", "degrees", "angle of the velocity below the horizontal at the end", 0},
+    {"status", "1", "how the flight ended: 0 ground, 1 t_max, 2 failed", 1},
+    {"failure", "1",
+     "failed flights: index of the reason in /metrics/failure_reasons; -1 for the others", 1},
 };
 
+/* A run in progress: the terminal, the block's /fragments rows (column-major, a block's
+ * worth: nothing grows with the number of flights), the partial file and its checkpoints. */
 typedef struct {
   int tty;
-  int keep; /* store /fragments rows */
-  frag_row *rows;
+  int keep; /* write /fragments rows */
+  int rank; /* MPI rank (0 without MPI): only rank 0 writes or prints */
   size_t n, cap;
-  int oom;
+  double *dcol[FC_N];
+  int *icol[FC_N];
   double last_print;
+  fz_h5s_file *h5;
+  fz_zone *zone;
+  unsigned char *state; /* zone state + fz_farm_stats */
+  size_t zone_bytes, state_bytes;
+  long long sessions;
+  double last_ckpt, ckpt_cost; /* wall clock of the last checkpoint, and its cost [s] */
+  long checkpoints;
+  fz_error err; /* what a hook failed with */
+  fz_status st;
 } run_ctx;
+
+static void run_ctx_free(run_ctx *r) {
+  for (int c = 0; c < FC_N; c++) {
+    free(r->dcol[c]);
+    free(r->icol[c]);
+    r->dcol[c] = NULL;
+    r->icol[c] = NULL;
+  }
+  free(r->state);
+  r->state = NULL;
+}
+
+static fz_status run_ctx_alloc(run_ctx *r, long block, fz_error *err) {
+  r->cap = (size_t)(block > 0 ? block : 1);
+  for (int c = 0; c < FC_N && r->keep; c++) {
+    if (frag_cols[c].is_int)
+      r->icol[c] = malloc(r->cap * sizeof(int));
+    else
+      r->dcol[c] = malloc(r->cap * sizeof(double));
+    if (!r->icol[c] && !r->dcol[c])
+      return fz_error_set(err, FZ_ENOMEM, "out of memory (the /fragments block buffer)");
+  }
+  if (!(r->state = malloc(r->state_bytes)))
+    return fz_error_set(err, FZ_ENOMEM, "out of memory (the checkpoint buffer, %zu bytes)",
+                        r->state_bytes);
+  return FZ_OK;
+}
 
 static int on_record(void *user, const fz_farm_flight *f) {
   run_ctx *r = user;
   if (!r->keep)
     return 0;
-  if (r->n == r->cap) {
-    size_t cap = r->cap ? 2 * r->cap : 4096;
-    frag_row *p = realloc(r->rows, cap * sizeof *p);
-    if (!p) {
-      r->oom = 1;
-      return 1;
-    }
-    r->rows = p;
-    r->cap = cap;
+  if (r->n >= r->cap) { /* never: the farm calls the block hook after every block */
+    r->st = fz_error_set(&r->err, FZ_EINTERNAL, "more rows than a block");
+    return 1;
   }
-  frag_row *w = &r->rows[r->n++];
+  const size_t i = r->n++;
   const fz_fragment *g = &f->frag;
-  w->segment = g->segment;
-  w->index = g->index;
-  w->status = (int)f->end;
+  r->icol[FC_SEGMENT][i] = g->segment;
+  r->dcol[FC_INDEX][i] = (double)g->index;
+  r->icol[FC_ROUND][i] = (int)f->round;
   const double vals[FR_N] = {
       g->weight, g->mass,   g->a,      g->b,       g->c,       g->v0,
       g->dir[0], g->dir[1], g->dir[2], g->spin[0], g->spin[1], g->spin[2],
       f->x,      f->y,      f->t,      f->speed,   f->energy,  f->impact_angle * rad2deg};
-  memcpy(w->v, vals, sizeof vals);
+  for (int c = 0; c < FR_N; c++)
+    r->dcol[FC_D0 + c][i] = vals[c];
+  r->icol[FC_STATUS][i] = (int)f->end;
+  r->icol[FC_FAILURE][i] = f->failure;
+  return 0;
+}
+
+/* After every block: its /fragments rows to the file, then a checkpoint of the zone, the
+ * stats and the position, so a kill loses at most the block in flight. Only when writing a
+ * checkpoint takes more than 0.1 s (a huge grid) are they spaced out, to at most a
+ * twentieth of the run's time. */
+static int on_block(void *user, const fz_farm_position *pos, const fz_farm_stats *fs) {
+  run_ctx *r = user;
+  if (!r->h5)
+    return 0;
+  if (r->keep) {
+    const void *cols[FC_N];
+    for (int c = 0; c < FC_N; c++)
+      cols[c] = frag_cols[c].is_int ? (const void *)r->icol[c] : (const void *)r->dcol[c];
+    if ((r->st = fz_h5s_append(r->h5, r->n, cols, &r->err)) != FZ_OK)
+      return 1;
+    r->n = 0;
+  }
+  const double now = fs->wall_s;
+  if (r->checkpoints > 0 && r->ckpt_cost > 0.1 && now - r->last_ckpt < 20.0 * r->ckpt_cost)
+    return 0;
+  const double t0 = omp_get_wtime();
+  fz_zone_state_save(r->zone, r->state);
+  memcpy(r->state + r->zone_bytes, fs, sizeof *fs);
+  fz_h5s_meta m = {.round = pos->round, .next = pos->next, .sessions = r->sessions};
+  if ((r->st = fz_h5s_checkpoint(r->h5, r->state, &m, &r->err)) != FZ_OK)
+    return 1;
+  r->ckpt_cost = omp_get_wtime() - t0;
+  r->last_ckpt = now;
+  r->checkpoints++;
   return 0;
 }
 
@@ -1509,66 +1640,28 @@ static fz_status write_segments(hid_t root, const fz_sampler *s, long samples, f
   return st;
 }
 
-static fz_status write_fragments(hid_t root, const run_ctx *r, fz_error *err) {
-  hid_t g;
-  fz_status st = fz_h5_group(root, "fragments", &g, err);
-  if (st != FZ_OK)
-    return st;
-  const size_t n = r->n;
-  double *col = malloc((n ? n : 1) * sizeof *col);
-  int *icol = malloc((n ? n : 1) * sizeof *icol);
-  if (!col || !icol)
-    st = fz_error_set(err, FZ_ENOMEM, "out of memory writing /fragments");
-  if (st == FZ_OK) {
-    for (size_t i = 0; i < n; i++)
-      icol[i] = r->rows[i].segment;
-    st = fz_h5_ivec(g, "segment", icol, n, "1", "segment index", err);
-  }
-  if (st == FZ_OK) {
-    for (size_t i = 0; i < n; i++)
-      col[i] = (double)r->rows[i].index;
-    st = fz_h5_vec(g, "index", col, n, "1", "fragment index within its segment", err);
-  }
-  for (int c = 0; c < FR_N && st == FZ_OK; c++) {
-    for (size_t i = 0; i < n; i++)
-      col[i] = r->rows[i].v[c];
-    st = fz_h5_vec(g, frag_cols[c].name, col, n, frag_cols[c].units, frag_cols[c].desc, err);
-  }
-  if (st == FZ_OK) {
-    for (size_t i = 0; i < n; i++)
-      icol[i] = r->rows[i].status;
-    st = fz_h5_ivec(g, "status", icol, n, "1", "how the flight ended: 0 ground, 1 t_max, 2 failed",
-                    err);
-  }
-  free(col);
-  free(icol);
-  H5Gclose(g);
-  return st;
-}
-
-static fz_status write_zone_file(const char *path, const fz_config *cfg, const char *command,
-                                 const scenario *sc, const fz_sampler *smp, const fz_zone_output *z,
-                                 const fz_farm_stats *fs, const run_ctx *r, fz_error *err) {
-  fz_h5_file h5;
-  fz_status st = fz_h5_create(&h5, path, err);
-  if (st != FZ_OK)
-    return st;
-  hid_t f = h5.file;
-  if ((st = fz_h5_root_attrs(&h5, fz_config_text(cfg), command, err)) == FZ_OK &&
+/* The final datasets and root attributes into the (finished) partial file f. */
+static fz_status write_results(hid_t f, const scenario *sc, const fz_sampler *smp,
+                               const fz_zone_output *z, const fz_farm_stats *fs,
+                               const char *command, long long sessions, fz_error *err) {
+  fz_status st;
+  if ((st = fz_h5_attr_string(f, "/", "command", command, err)) == FZ_OK &&
       (st = fz_h5_attr_long(f, "/", "seed", (long long)sc->seed, err)) == FZ_OK &&
       (st = fz_h5_attr_long(f, "/", "samples", sc->fo.samples, err)) == FZ_OK &&
       (st = fz_h5_attr_long(f, "/", "threads", fs->threads, err)) == FZ_OK &&
+      (st = fz_h5_attr_long(f, "/", "ranks", fs->ranks, err)) == FZ_OK &&
+      (st = fz_h5_attr_long(f, "/", "sessions", sessions, err)) == FZ_OK &&
+      (st = fz_h5_attr_long(f, "/", "rounds", fs->rounds, err)) == FZ_OK &&
+      (st = fz_h5_attr_double(f, "/", "target_stderr", sc->farm.target_stderr, err)) == FZ_OK &&
+      (st = fz_h5_attr_long(f, "/", "max_flights", sc->farm.max_flights, err)) == FZ_OK &&
+      (st = fz_h5_attr_double(f, "/", "hfd_rel_stderr", fs->rel_stderr, err)) == FZ_OK &&
+      (st = fz_h5_attr_long(f, "/", "converged", fs->converged, err)) == FZ_OK &&
       (st = fz_h5_attr_double(f, "/", "wall_s", fs->wall_s, err)) == FZ_OK &&
       (st = fz_h5_attr_double(f, "/", "flights_per_s", fs->flights_per_s, err)) == FZ_OK &&
       (st = write_grids(f, z, err)) == FZ_OK &&
-      (st = write_metrics(f, &z->metrics, fs, err)) == FZ_OK &&
-      (st = write_segments(f, smp, sc->fo.samples, err)) == FZ_OK && sc->fragments_table)
-    st = write_fragments(f, r, err);
-  if (st != FZ_OK) {
-    fz_h5_abort(&h5);
-    return st;
-  }
-  return fz_h5_commit(&h5, err);
+      (st = write_metrics(f, &z->metrics, fs, err)) == FZ_OK)
+    st = write_segments(f, smp, sc->fo.samples, err);
+  return st;
 }
 
 /* ------------------------------------------------------------------ */
@@ -1686,6 +1779,60 @@ static herr_t report_one(hid_t g, const char *name, const H5L_info_t *info, void
   return 0;
 }
 
+/* The failed flights by reason, from /metrics/failure_reasons and failure_counts: a text
+ * line, or the end of the JSON metrics object and a "failures" object {reason: count}. */
+static void report_failures(hid_t g, int json, FILE *out) {
+  double failed = 0, flights = 0;
+  H5LTread_dataset_double(g, "flights_failed", &failed);
+  H5LTread_dataset_double(g, "flights", &flights);
+  hsize_t n = 0;
+  char **names = NULL;
+  int *counts = NULL;
+  hid_t ds = H5Lexists(g, "failure_reasons", H5P_DEFAULT) > 0
+                 ? H5Dopen2(g, "failure_reasons", H5P_DEFAULT)
+                 : H5I_INVALID_HID;
+  hid_t mt = H5Tcopy(H5T_C_S1);
+  H5Tset_size(mt, H5T_VARIABLE);
+  hid_t sp = ds >= 0 ? H5Dget_space(ds) : H5I_INVALID_HID;
+  if (sp >= 0 && H5Sget_simple_extent_ndims(sp) == 1)
+    H5Sget_simple_extent_dims(sp, &n, NULL);
+  if (n > 0) {
+    names = calloc(n, sizeof *names);
+    counts = calloc(n, sizeof *counts);
+    if (!names || !counts || H5Dread(ds, mt, H5S_ALL, H5S_ALL, H5P_DEFAULT, names) < 0 ||
+        H5LTread_dataset_int(g, "failure_counts", counts) < 0) {
+      free(names);
+      free(counts);
+      names = NULL;
+      counts = NULL;
+      n = 0;
+    }
+  }
+  if (json) {
+    fputs("\n  },\n  \"failures\": {", out);
+    for (hsize_t i = 0; i < n; i++) {
+      fputs(i ? ", " : "", out);
+      fz_json_str(out, names[i] ? names[i] : "");
+      fprintf(out, ": %d", counts[i]);
+    }
+    fputs("}", out);
+  } else {
+    fprintf(out, "  %-24s %14.0f of %.0f flights", "failed flights", failed, flights);
+    for (hsize_t i = 0; i < n; i++)
+      fprintf(out, "%s%s %d", i ? ", " : ": ", names[i] ? names[i] : "?", counts[i]);
+    fputc('\n', out);
+  }
+  if (names)
+    H5Dvlen_reclaim(mt, sp, H5P_DEFAULT, names);
+  free(names);
+  free(counts);
+  if (sp >= 0)
+    H5Sclose(sp);
+  if (ds >= 0)
+    H5Dclose(ds);
+  H5Tclose(mt);
+}
+
 static int root_attr_double(hid_t file, const char *name, double *v) {
   hid_t root = H5Gopen2(file, "/", H5P_DEFAULT);
   if (root < 0)
@@ -1725,6 +1872,13 @@ static fz_status print_report(const char *path, int json, FILE *out, fz_error *e
   root_attr_double(file, "threads", &threads);
   root_attr_double(file, "seed", &seed);
   root_attr_double(file, "samples", &samples);
+  double rounds = 1, rel = NAN, target = 0, ranks = 1, sessions = 1, converged = 0;
+  root_attr_double(file, "rounds", &rounds);
+  root_attr_double(file, "hfd_rel_stderr", &rel);
+  root_attr_double(file, "target_stderr", &target);
+  root_attr_double(file, "ranks", &ranks);
+  root_attr_double(file, "sessions", &sessions);
+  root_attr_double(file, "converged", &converged);
   report_ctx rc = {.out = out, .json = json, .n = 0};
   if (json) {
     fputs("{\"file\": ", out);
@@ -1739,17 +1893,37 @@ static fz_status print_report(const char *path, int json, FILE *out, fz_error *e
     fz_json_num(out, seed);
     fputs(", \"samples\": ", out);
     fz_json_num(out, samples);
+    fputs(", \"ranks\": ", out);
+    fz_json_num(out, ranks);
+    fputs(", \"sessions\": ", out);
+    fz_json_num(out, sessions);
+    fputs(", \"rounds\": ", out);
+    fz_json_num(out, rounds);
+    fputs(", \"target_stderr\": ", out);
+    fz_json_num(out, target);
+    fputs(", \"hfd_rel_stderr\": ", out);
+    fz_json_num(out, rel);
+    fprintf(out, ", \"converged\": %s", converged != 0 ? "true" : "false");
     fputs(",\n  \"metrics\": {", out);
   } else {
     fprintf(out, "fragzone report: %s\n", path);
     fprintf(out, "  %-24s %14.0f (seed %.0f, %.0f samples per segment)\n", "threads", threads, seed,
             samples);
-    fprintf(out, "  %-24s %14.3f s (%.1f flights/s)\n", "wall time", wall, fps);
+    if (ranks > 1)
+      fprintf(out, "  %-24s %14.0f\n", "MPI ranks", ranks);
+    fprintf(out, "  %-24s %14.3f s (%.1f flights/s)%s\n", "wall time", wall, fps,
+            sessions > 1 ? " over resumed sessions" : "");
+    if (rounds > 1 || target > 0)
+      fprintf(out, "  %-24s %14.0f (HFD relative error %.4g%s)\n", "rounds", rounds, rel,
+              target <= 0      ? ""
+              : converged != 0 ? ", target reached"
+                               : ", target NOT reached");
   }
   hsize_t idx = 0;
   herr_t it = H5Literate(g, H5_INDEX_NAME, H5_ITER_INC, &idx, report_one, &rc);
+  report_failures(g, json, out);
   if (json)
-    fputs("\n  }\n}\n", out);
+    fputs("\n}\n", out);
   H5Gclose(g);
   H5Fclose(file);
   if (it < 0)
@@ -1787,32 +1961,136 @@ int fz_cmd_report(int argc, char **argv) {
 /* hazard                                                              */
 /* ------------------------------------------------------------------ */
 
-static void print_summary(const char *h5, const fz_farm_stats *fs, const fz_zone_metrics *m) {
+static void print_summary(const char *h5, const scenario *sc, const fz_farm_stats *fs,
+                          const fz_zone_metrics *m, long long sessions) {
   fprintf(stderr,
-          "fragzone hazard: %ld flights (%ld failed, %ld at t_max) in %.2f s on %d thread%s "
-          "(%.0f flights/s); HFD %.1f +- %.1f m%s, lethal radius %.1f +- %.1f m%s, max range "
+          "fragzone hazard: %ld flights (%ld failed, %ld at t_max) in %.2f s on %d thread%s",
+          fs->flights, fs->failed, fs->tmax, fs->wall_s, fs->threads, fs->threads == 1 ? "" : "s");
+  if (fs->ranks > 1)
+    fprintf(stderr, " x %d ranks", fs->ranks);
+  fprintf(stderr,
+          " (%.0f flights/s); HFD %.1f +- %.1f m%s, lethal radius %.1f +- %.1f m%s, max range "
           "%.0f m -> %s\n",
-          fs->flights, fs->failed, fs->tmax, fs->wall_s, fs->threads, fs->threads == 1 ? "" : "s",
           fs->flights_per_s, m->hfd_ground_m.value, m->hfd_ground_m.se,
           m->hfd_ground_m.beyond_grid ? " (beyond the grid)" : "", m->lethal_radius_m.value,
           m->lethal_radius_m.se, m->lethal_radius_m.beyond_grid ? " (beyond the grid)" : "",
           m->max_range_m.value, h5);
+  if (sc->farm.target_stderr > 0 || fs->rounds > 1)
+    fprintf(stderr, "fragzone hazard: %ld round%s of %ld flights; HFD relative error %.4g%s\n",
+            fs->rounds, fs->rounds == 1 ? "" : "s", fs->rounds ? fs->flights / fs->rounds : 0,
+            fs->rel_stderr,
+            sc->farm.target_stderr <= 0 ? ""
+            : fs->converged             ? " (target reached)"
+                                        : " (target NOT reached: the round or flight budget is "
+                                          "spent, or HFD is 0 or beyond the grid)");
+  if (sessions > 1)
+    fprintf(stderr, "fragzone hazard: resumed (%lld sessions)\n", sessions);
   for (int i = 0; i < fs->n_reasons; i++)
     fprintf(stderr, "fragzone hazard: %ld flight%s failed with %s (first: %s)\n",
             fs->reasons[i].count, fs->reasons[i].count == 1 ? "" : "s", fs->reasons[i].name,
             fs->reasons[i].first);
 }
 
+/* The settings --resume compares beside the config text (all of them are in the text too;
+ * this line says in words what differs). */
+static void resume_settings(const scenario *sc, char *out, size_t n) {
+  snprintf(out, n,
+           "seed=%llu samples=%ld rounds=%ld target_stderr=%.17g max_flights=%ld "
+           "fragments_table=%d version=%s",
+           (unsigned long long)sc->seed, sc->fo.samples, sc->farm.rounds, sc->farm.target_stderr,
+           sc->farm.max_flights, sc->fragments_table, FZ_VERSION);
+}
+
+/* The config text that decides the results: loaded with every override but the thread
+ * count's (threads change nothing in the results, so a resume may use others). */
+static fz_status resume_config_text(const hazard_args *a, char **out, fz_error *err) {
+  fz_override *ov = malloc((size_t)(a->n_ov ? a->n_ov : 1) * sizeof *ov);
+  if (!ov)
+    return fz_error_set(err, FZ_ENOMEM, "out of memory");
+  int n = 0;
+  for (int i = 0; i < a->n_ov; i++)
+    if (strcmp(a->ov[i].path, "simulation.threads") != 0)
+      ov[n++] = a->ov[i];
+  fz_config *c = NULL;
+  fz_status st = fz_config_load_schema(a->config, hazard_schemas(), ov, n, &c, err);
+  free(ov);
+  if (st != FZ_OK)
+    return st;
+  *out = strdup(fz_config_text(c));
+  fz_config_free(c);
+  return *out ? FZ_OK : fz_error_set(err, FZ_ENOMEM, "out of memory");
+}
+
+/* Open the output: resume its partial file (restoring the zone, stats and position) or
+ * make a fresh one. *from is NULL for a fresh start. */
+static fz_status open_output(const hazard_args *a, const fz_config *cfg, const char *command,
+                             const scenario *sc, run_ctx *r, fz_h5s_file *h5, fz_farm_stats *fs,
+                             fz_farm_position *pos, const fz_farm_position **from, fz_error *err) {
+  char settings[512];
+  resume_settings(sc, settings, sizeof settings);
+  char *rcfg = NULL;
+  fz_status st = resume_config_text(a, &rcfg, err);
+  if (st != FZ_OK)
+    return st;
+  const int ncols = r->keep ? FC_N : 0;
+  *from = NULL;
+  r->sessions = 1;
+  if (a->resume) {
+    int found = 0;
+    fz_h5s_meta m;
+    st = fz_h5s_resume(h5, a->h5, rcfg, settings, r->state_bytes, frag_cols, ncols, r->state, &m,
+                       &found, err);
+    if (st == FZ_OK && found) {
+      fz_error lerr;
+      if (fz_zone_state_load(r->zone, r->state, r->zone_bytes, &lerr) != FZ_OK) {
+        fz_h5s_close(h5);
+        st = fz_error_set(err, FZ_EINPUT, "--resume: %s: %s", h5->partial, lerr.msg);
+      } else {
+        memcpy(fs, r->state + r->zone_bytes, sizeof *fs);
+        pos->round = (long)m.round;
+        pos->next = (long)m.next;
+        *from = pos;
+        r->sessions = m.sessions + 1;
+        fprintf(stderr,
+                "fragzone hazard: resuming %s: %ld flights done (round %ld, fragment %ld), %lld "
+                "/fragments rows kept\n",
+                h5->partial, fs->flights, pos->round, pos->next, m.rows);
+      }
+    } else if (st == FZ_OK) {
+      fprintf(stderr, "fragzone hazard: --resume: no checkpoint in %s.partial: starting afresh\n",
+              a->h5);
+    }
+    if (st != FZ_OK || found) {
+      free(rcfg);
+      return st;
+    }
+  }
+  st = fz_h5s_create(h5, a->h5, fz_config_text(cfg), command, rcfg, settings, r->state_bytes,
+                     frag_cols, ncols, err);
+  free(rcfg);
+  return st;
+}
+
+#ifdef FZ_MPI
+#define DRIVE(f, z, from, h, fs, err) fz_mpi_drive(f, z, from, h, fs, err)
+#else
+#define DRIVE(f, z, from, h, fs, err) fz_farm_drive(f, z, from, h, fs, err)
+#endif
+
 int fz_cmd_hazard(int argc, char **argv, const char *command_line) {
+  int rank = 0, ranks = 1;
+#ifdef FZ_MPI
+  fz_mpi_init(&rank, &ranks);
+#endif
   hazard_args *a = malloc(sizeof *a);
   if (!a) {
     fputs("fragzone hazard: out of memory\n", stderr);
-    return FZ_EXIT_RUNTIME;
+    return fz_mpi_exit(FZ_EXIT_RUNTIME);
   }
   int exit_code = parse_hazard_args(argc, argv, a);
   if (exit_code >= 0) {
     free(a);
-    return exit_code;
+    return fz_mpi_exit(exit_code);
   }
   exit_code = FZ_EXIT_OK;
   fz_error err;
@@ -1820,9 +2098,15 @@ int fz_cmd_hazard(int argc, char **argv, const char *command_line) {
   scenario *sc = calloc(1, sizeof *sc);
   fz_sampler *smp = NULL;
   fz_zone *zone = NULL;
+  fz_farm *farm = NULL;
+  fz_h5s_file *h5 = calloc(1, sizeof *h5);
+  int h5_open = 0;
   run_ctx rctx = {0};
-  fz_status st = sc ? fz_config_load_schema(a->config, hazard_schemas(), a->ov, a->n_ov, &cfg, &err)
-                    : fz_error_set(&err, FZ_ENOMEM, "out of memory");
+  fz_farm_stats fs;
+  memset(&fs, 0, sizeof fs);
+  fz_status st =
+      sc && h5 ? fz_config_load_schema(a->config, hazard_schemas(), a->ov, a->n_ov, &cfg, &err)
+               : fz_error_set(&err, FZ_ENOMEM, "out of memory");
   if (st == FZ_OK)
     st = build_scenario(cfg, sc, &err);
   if (st == FZ_OK && !(smp = fz_sampler_create(&sc->mun, &sc->fo, sc->seed, &err))) {
@@ -1833,46 +2117,107 @@ int fz_cmd_hazard(int argc, char **argv, const char *command_line) {
   }
   if (st == FZ_OK && !(zone = fz_zone_create(&sc->zo, &err)))
     st = FZ_ENOMEM;
+  if (st == FZ_OK &&
+      !(farm = fz_farm_create(&sc->mun, &sc->fo, sc->seed, &sc->zo, &sc->farm, &err))) {
+    fz_error lerr = err;
+    st = fz_error_set(&err, FZ_EINPUT, "%s: %s", fz_config_path(cfg), lerr.msg);
+  }
+  /* the launch geometry of the first round: bad input, found before any file is made */
+  if (st == FZ_OK && (st = fz_farm_round(farm, 0, &err)) != FZ_OK) {
+    fz_error lerr = err;
+    fz_error_set(&err, st, "%s: %s", fz_config_path(cfg), lerr.msg);
+  }
+  fz_farm_position pos = {0, 0};
+  const fz_farm_position *from = NULL;
+  if (st == FZ_OK) {
+    rctx.tty = rank == 0 && isatty(2);
+    rctx.keep = sc->fragments_table;
+    rctx.rank = rank;
+    rctx.zone = zone;
+    rctx.zone_bytes = fz_zone_state_size(zone);
+    rctx.state_bytes = rctx.zone_bytes + sizeof(fz_farm_stats);
+    st = run_ctx_alloc(&rctx, fz_farm_block_size(farm), &err);
+  }
+  if (st == FZ_OK && rank == 0) {
+    st = open_output(a, cfg, command_line, sc, &rctx, h5, &fs, &pos, &from, &err);
+    h5_open = st == FZ_OK;
+    rctx.h5 = h5_open ? h5 : NULL;
+  }
+#ifdef FZ_MPI
+  /* every rank found the same scenario errors; only rank 0 knows of the file's */
+  if (fz_mpi_agree(st == FZ_OK) != 1 && st == FZ_OK)
+    st = fz_error_set(&err, FZ_EINPUT, "rank 0 stopped before the flights");
+#endif
   if (st != FZ_OK) {
-    exit_code = fz_cli_fail(st, &err);
+    exit_code = rank == 0 ? fz_cli_fail(st, &err) : fz_cli_exit_code(st);
     goto done;
   }
-  rctx.tty = isatty(2);
-  rctx.keep = sc->fragments_table;
-  fz_farm_stats fs;
-  st = fz_farm_run(smp, &sc->zo, zone, &sc->farm, on_record, on_progress, &rctx, &fs, &err);
-  if (rctx.tty && fs.flights < fz_farm_fragments(smp, sc->fo.samples))
+  fs.ranks = ranks;
+  fz_farm_hooks hooks = {
+      .record = on_record, .progress = on_progress, .block = on_block, .user = &rctx};
+  st = DRIVE(farm, zone, from, &hooks, &fs, &err);
+  if (rctx.tty && st != FZ_OK)
     fputc('\n', stderr);
-  if (rctx.oom)
-    st = fz_error_set(&err, FZ_ENOMEM, "out of memory keeping the /fragments rows (%zu flights)",
-                      rctx.n);
   if (st != FZ_OK) {
+    if (rctx.st != FZ_OK) /* a hook's own error says more than "stopped by the callback" */
+      err = rctx.err, st = rctx.st;
     if (st == FZ_EINPUT) {
-      /* found before any flight (the launch geometry) or a bad fragment: the scenario's fault */
+      /* a bad fragment: the scenario's fault */
       fz_error lerr = err;
       fz_error_set(&err, FZ_EINPUT, "%s: %s", fz_config_path(cfg), lerr.msg);
     }
-    exit_code = fz_cli_fail(st, &err);
+    if (rank == 0) {
+      exit_code = fz_cli_fail(st, &err);
+      if (h5_open && h5->seq > 0)
+        fprintf(stderr,
+                "fragzone hazard: %s keeps the run's last checkpoint: run again with --resume "
+                "to finish it\n",
+                h5->partial);
+    } else {
+      exit_code = fz_cli_exit_code(st);
+    }
+#ifdef FZ_MPI
+    if (h5_open)
+      fz_h5s_close(h5);
+    h5_open = 0;
+    /* rank 0: the others may wait for it; another rank's input error is rank 0's too */
+    if (rank == 0 || st != FZ_EINPUT)
+      fz_mpi_abort(exit_code);
+#endif
     goto done;
   }
-  fz_zone_output zout;
-  if ((st = fz_zone_finish(zone, &zout, &err)) != FZ_OK ||
-      (st = write_zone_file(a->h5, cfg, command_line, sc, smp, &zout, &fs, &rctx, &err)) != FZ_OK) {
-    exit_code = fz_cli_fail(st, &err);
-    goto done;
+  if (rank == 0) {
+    fz_zone_output zout;
+    if ((st = fz_zone_finish(zone, &zout, &err)) == FZ_OK &&
+        (st = fz_h5s_finish(h5, &err)) == FZ_OK &&
+        (st = write_results(h5->file, sc, smp, &zout, &fs, command_line, rctx.sessions, &err)) ==
+            FZ_OK &&
+        (st = fz_h5s_commit(h5, &err)) == FZ_OK) {
+      h5_open = 0;
+      print_summary(a->h5, sc, &fs, &zout.metrics, rctx.sessions);
+      if (a->json && (st = print_report(a->h5, 1, stdout, &err)) != FZ_OK)
+        exit_code = fz_cli_fail(st, &err);
+    } else {
+      exit_code = fz_cli_fail(st, &err);
+    }
   }
-  print_summary(a->h5, &fs, &zout.metrics);
-  if (a->json && (st = print_report(a->h5, 1, stdout, &err)) != FZ_OK)
-    exit_code = fz_cli_fail(st, &err);
 done:
-  free(rctx.rows);
+  if (h5_open) {
+    const int empty = h5->seq == 0; /* no checkpoint: nothing worth resuming */
+    fz_h5s_close(h5);
+    if (empty)
+      remove(h5->partial);
+  }
+  run_ctx_free(&rctx);
+  fz_farm_free(farm);
   fz_zone_free(zone);
   fz_sampler_free(smp);
   if (sc) {
     scenario_free(sc);
     free(sc);
   }
+  free(h5);
   fz_config_free(cfg);
   free(a);
-  return exit_code;
+  return fz_mpi_exit(exit_code);
 }

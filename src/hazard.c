@@ -1,14 +1,21 @@
 /* hazard.c -- the farm (MODEL.md sec. 7-8): every sampled fragment of a munition flown in
  * 6DOF and added to the danger-zone accumulator, on OpenMP threads, with results that do
- * not depend on the thread count.
+ * not depend on the thread count (nor, through the MPI driver of mpi_farm.c, on the rank
+ * count).
  *
  * Why blocks. The zone's floating-point sums depend on the order of the records, and the
  * threads finish flights in no fixed order. So the fragments (segment-major, index-minor)
  * are cut into blocks; the block's flights run in parallel, each writing only its own slot
- * of a per-block array (a slot is a pure function of (seed, segment, index): the sampler is
- * counter-based and a reused solver is re-initialised for each flight), and after the
- * block's barrier one thread adds the slots to the zone in index order. Memory is bounded
- * by the block, whatever the number of samples.
+ * of a per-block array (a slot is a pure function of (seed, round, segment, index): the
+ * sampler is counter-based and a reused solver is re-initialised for each flight), and
+ * after the block's barrier one thread adds the slots to the zone in index order. Memory is
+ * bounded by the block, whatever the number of samples. The same cut makes the pieces of a
+ * distributed or resumable run: a block's slots can be packed and shipped to the rank that
+ * owns the zone (fz_farm_pack), and the position after a block is where a checkpoint goes.
+ *
+ * Rounds (fz_hazard.h): whole fresh sample sets with their own seeds, weights divided by
+ * the number of rounds in fz_zone_finish, the stopping decision at round ends only; so a
+ * run stopped by --target-stderr after R rounds equals a fixed run of R rounds.
  *
  * Cost notes. An fz_aero is created and freed for every fragment, since its rule and
  * tables depend on the body's shape; that set-up is small next to a flight's thousands of
@@ -16,11 +23,12 @@
  * The solver (CVODE memory) is created once per thread and reused through CVodeReInit
  * inside fz_fly.
  *
- * No I/O here: progress and per-flight records go to the caller's callbacks. */
+ * No I/O here: progress, per-flight records and checkpoints go to the caller's callbacks. */
 #include "fz_hazard.h"
 
 #include <math.h>
 #include <omp.h>
+#include <stddef.h>
 #include <stdio.h> /* snprintf only: messages are formatted, never printed */
 #include <stdlib.h>
 #include <string.h>
@@ -33,6 +41,9 @@ void fz_farm_opts_default(fz_farm_opts *o) {
   fz_aero_model_preset(&o->aero, FZ_AERO_FRAGMENT);
   fz_atmosphere_default(&o->atm);
   fz_flight_opts_default(&o->flight);
+  o->rounds = 1;
+  o->target_stderr = 0;
+  o->max_flights = 0;
 }
 
 long fz_farm_fragments(const fz_sampler *s, long samples) {
@@ -43,27 +54,63 @@ long fz_farm_fragments(const fz_sampler *s, long samples) {
   return n;
 }
 
-/* One fragment's place in the run and what its flight gave. */
+uint64_t fz_round_seed(uint64_t seed, long round) {
+  if (round <= 0)
+    return seed;
+  /* splitmix64 of (seed, round): a full-avalanche mix, so neighbouring rounds (and seeds)
+   * give unrelated Philox keys */
+  uint64_t z = seed ^ (0x9E3779B97F4A7C15ULL * (uint64_t)round);
+  z += 0x9E3779B97F4A7C15ULL;
+  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ULL;
+  z = (z ^ (z >> 27)) * 0x94D049BB133111EBULL;
+  return z ^ (z >> 31);
+}
+
+/* One fragment's place in the run and what its flight gave. The record comes last, and
+ * its ring array last in it, so a packed slot stops after the rings the flight has. */
 typedef struct {
   fz_status st; /* FZ_OK (including a failed flight) or a hard error in err */
   fz_error err;
-  fz_zone_record rec;
   fz_farm_flight row;
+  fz_zone_record rec;
 } slot;
 
-/* Fragment number p of the run -> (segment, index). */
-static void locate(const int *seg, long per, long p, int *k, long *index) {
-  *k = seg[p / per];
-  *index = p % per;
+struct fz_farm {
+  const fz_sampler *smp; /* the current round's */
+  fz_sampler *own;       /* the sampler the farm made for it (NULL: the caller's) */
+  const fz_munition *m;  /* NULL: one round with the caller's sampler */
+  fz_frag_opts fo;
+  uint64_t seed;
+  long round; /* current round, -1 before fz_farm_round */
+  fz_zone_opts zo;
+  fz_farm_opts o;
+  fz_flight_opts fl; /* the flight settings with the zone's rings */
+  int seg[FZ_MAX_SEGMENTS], n_flown;
+  long per, total, block, max_rounds;
+  int nt;
+  slot *slots;
+  long n_slots; /* filled by the last fly or unpack */
+  fz_solver **solvers;
+  fz_flight_result *results;
+};
+
+/* Fragment number p of the round -> (segment, index). */
+static void locate(const fz_farm *f, long p, int *k, long *index) {
+  *k = f->seg[p / f->per];
+  *index = p % f->per;
 }
 
 /* Draw, fly and record one fragment into sl (thread-safe: writes only sl and res). */
-static void fly_one(const fz_sampler *s, const fz_zone_opts *zo, const fz_farm_opts *o,
-                    const fz_flight_opts *fo, fz_solver *solver, fz_flight_result *res, int k,
-                    long index, slot *sl) {
+static void fly_one(const fz_farm *f, fz_solver *solver, fz_flight_result *res, int k, long index,
+                    slot *sl) {
+  const fz_farm_opts *o = &f->o;
+  const fz_flight_opts *fo = &f->fl;
   fz_farm_flight *row = &sl->row;
   memset(row, 0, sizeof *row);
-  sl->st = fz_sampler_draw(s, k, index, &row->frag, &sl->err);
+  sl->rec.n_rings = 0;
+  row->round = f->round;
+  row->failure = -1;
+  sl->st = fz_sampler_draw(f->smp, k, index, &row->frag, &sl->err);
   if (sl->st != FZ_OK)
     return;
   fz_body body;
@@ -99,11 +146,11 @@ static void fly_one(const fz_sampler *s, const fz_zone_opts *zo, const fz_farm_o
   if (res->end == FZ_END_FAILED)
     memcpy(row->reason, res->reason, sizeof row->reason);
   row->reason[sizeof row->reason - 1] = '\0';
-  sl->st = fz_zone_record_from_flight(zo, &row->frag, res, fo, &sl->rec, &sl->err);
+  sl->st = fz_zone_record_from_flight(&f->zo, &row->frag, res, fo, &sl->rec, &sl->err);
 }
 
-/* Tally a failed flight by the CVODE flag name that starts its reason. */
-static void tally(fz_farm_stats *st, const fz_farm_flight *f) {
+/* Tally a failed flight by the CVODE flag name that starts its reason; returns its index. */
+static int tally(fz_farm_stats *st, const fz_farm_flight *f) {
   char name[32];
   size_t n = strcspn(f->reason, ":");
   if (n == 0 || n >= sizeof name)
@@ -128,147 +175,396 @@ static void tally(fz_farm_stats *st, const fz_farm_flight *f) {
     }
   }
   st->reasons[i].count++;
+  return i;
+}
+
+void fz_farm_free(fz_farm *f) {
+  if (!f)
+    return;
+  if (f->solvers)
+    for (int t = 0; t < f->nt; t++)
+      fz_solver_free(f->solvers[t]);
+  free(f->solvers);
+  free(f->results);
+  free(f->slots);
+  fz_sampler_free(f->own);
+  free(f);
+}
+
+/* The common constructor: smp given (one round) or m given (rounds make their samplers). */
+static fz_farm *farm_new(const fz_sampler *smp, const fz_munition *m, const fz_frag_opts *fo,
+                         uint64_t seed, const fz_zone_opts *zo, const fz_farm_opts *o,
+                         fz_status *stp, fz_error *err) {
+  *stp = FZ_EINPUT;
+  if (o->samples < 1) {
+    fz_error_set(err, FZ_EINPUT, "farm: samples = %ld: must be >= 1", o->samples);
+    return NULL;
+  }
+  if (o->block < 1 || o->block > 10000000) {
+    fz_error_set(err, FZ_EINPUT, "simulation.block = %ld: must be within [1, 1e7]", o->block);
+    return NULL;
+  }
+  if (o->threads < 0 || o->threads > 4096) {
+    fz_error_set(err, FZ_EINPUT, "simulation.threads = %d: must be within [0, 4096]", o->threads);
+    return NULL;
+  }
+  if (o->rounds < 1 || o->rounds > 1000000) {
+    fz_error_set(err, FZ_EINPUT, "simulation.rounds = %ld: must be within [1, 1e6]", o->rounds);
+    return NULL;
+  }
+  if (!isfinite(o->target_stderr) || o->target_stderr < 0 || o->target_stderr >= 1) {
+    fz_error_set(err, FZ_EINPUT, "target_stderr = %g: must be within [0, 1) (0: off)",
+                 o->target_stderr);
+    return NULL;
+  }
+  if (o->max_flights < 0) {
+    fz_error_set(err, FZ_EINPUT, "max_flights = %ld: must be >= 0 (0: no budget)", o->max_flights);
+    return NULL;
+  }
+  if (!smp && o->rounds > 1 && !m) {
+    fz_error_set(err, FZ_EINPUT, "farm: rounds = %ld need fz_farm_create", o->rounds);
+    return NULL;
+  }
+  if (fz_zone_opts_check(zo, err) != FZ_OK || fz_atmosphere_check(&o->atm, err) != FZ_OK ||
+      fz_aero_model_check(&o->aero, err) != FZ_OK)
+    return NULL;
+  fz_farm *f = calloc(1, sizeof *f);
+  if (!f) {
+    *stp = fz_error_set(err, FZ_ENOMEM, "out of memory (farm)");
+    return NULL;
+  }
+  f->zo = *zo;
+  f->o = *o;
+  f->m = m;
+  f->seed = seed;
+  f->round = -1;
+  if (fo)
+    f->fo = *fo;
+  f->fl = o->flight;
+  f->fl.dt_out = 0;
+  fz_zone_flight_rings(zo, &f->fl);
+  f->fl.ring_origin_set = 1; /* rings about the burst point, not each fragment's start */
+  f->fl.ring_origin[0] = zo->centre[0];
+  f->fl.ring_origin[1] = zo->centre[1];
+  if (fz_flight_opts_check(&f->fl, err) != FZ_OK) {
+    fz_farm_free(f);
+    return NULL;
+  }
+  if (smp) {
+    f->smp = smp;
+  } else {
+    if (!(f->own = fz_sampler_create(m, fo, seed, err))) {
+      fz_farm_free(f);
+      return NULL;
+    }
+    f->smp = f->own;
+  }
+  f->round = 0;
+  const int nseg = fz_sampler_segments(f->smp);
+  for (int k = 0; k < nseg; k++)
+    if (!fz_sampler_segment_info(f->smp, k)->inert)
+      f->seg[f->n_flown++] = k;
+  f->per = o->samples;
+  f->total = (long)f->n_flown * f->per;
+  if (f->n_flown == 0) {
+    fz_error_set(err, FZ_EINPUT, "segments: every segment is inert: nothing to fly");
+    fz_farm_free(f);
+    return NULL;
+  }
+  /* the sample count must be the sampler's: the last index draws, the next does not */
+  {
+    fz_fragment fr;
+    fz_error e2;
+    if (fz_sampler_draw(f->smp, f->seg[0], f->per - 1, &fr, err) != FZ_OK ||
+        fz_sampler_draw(f->smp, f->seg[0], f->per, &fr, &e2) == FZ_OK) {
+      fz_error_set(err, FZ_EINPUT, "farm: samples = %ld is not the sampler's fragments.samples",
+                   f->per);
+      fz_farm_free(f);
+      return NULL;
+    }
+  }
+  f->max_rounds = o->rounds;
+  if (o->max_flights > 0) {
+    const long by_budget = o->max_flights / f->total;
+    if (by_budget < f->max_rounds)
+      f->max_rounds = by_budget < 1 ? 1 : by_budget;
+  }
+  f->nt = o->threads > 0 ? o->threads : omp_get_max_threads();
+  f->block = o->block < f->total ? o->block : f->total;
+  f->slots = malloc((size_t)f->block * sizeof *f->slots);
+  f->solvers = calloc((size_t)f->nt, sizeof *f->solvers);
+  f->results = malloc((size_t)f->nt * sizeof *f->results);
+  if (!f->slots || !f->solvers || !f->results) {
+    *stp = fz_error_set(err, FZ_ENOMEM, "out of memory (farm blocks)");
+    fz_farm_free(f);
+    return NULL;
+  }
+  for (int t = 0; t < f->nt; t++)
+    if (!(f->solvers[t] = fz_solver_create(err))) {
+      *stp = FZ_EINTERNAL;
+      fz_farm_free(f);
+      return NULL;
+    }
+  *stp = FZ_OK;
+  return f;
+}
+
+fz_farm *fz_farm_create(const fz_munition *m, const fz_frag_opts *fo, uint64_t seed,
+                        const fz_zone_opts *zo, const fz_farm_opts *o, fz_error *err) {
+  if (!m || !fo) {
+    fz_error_set(err, FZ_EINPUT, "farm: no munition or fragment settings");
+    return NULL;
+  }
+  if (fo->samples != o->samples) {
+    fz_error_set(err, FZ_EINPUT, "farm: samples = %ld is not the fragments.samples = %ld",
+                 o->samples, fo->samples);
+    return NULL;
+  }
+  fz_status st;
+  return farm_new(NULL, m, fo, seed, zo, o, &st, err);
+}
+
+long fz_farm_round_fragments(const fz_farm *f) {
+  return f->total;
+}
+long fz_farm_block_size(const fz_farm *f) {
+  return f->block;
+}
+int fz_farm_threads(const fz_farm *f) {
+  return f->nt;
+}
+long fz_farm_max_rounds(const fz_farm *f) {
+  return f->max_rounds;
+}
+
+fz_status fz_farm_round(fz_farm *f, long round, fz_error *err) {
+  if (round < 0 || round >= f->max_rounds)
+    return fz_error_set(err, FZ_EINPUT, "farm: round %ld: must be within [0, %ld)", round,
+                        f->max_rounds);
+  if (round != f->round || !f->smp) {
+    if (!f->m)
+      return fz_error_set(err, FZ_EINPUT, "farm: round %ld needs fz_farm_create", round);
+    fz_sampler *s = fz_sampler_create(f->m, &f->fo, fz_round_seed(f->seed, round), err);
+    if (!s)
+      return FZ_EINPUT; /* the settings passed for round 0: a new seed cannot break them */
+    fz_sampler_free(f->own);
+    f->own = s;
+    f->smp = s;
+    f->round = round;
+  }
+  /* a launch point below the ground plane is a scenario error: find it before any flight
+   * of the round (drawing is cheap next to flying) */
+  for (long p = 0; p < f->total; p++) {
+    int k;
+    long index;
+    fz_fragment fr;
+    locate(f, p, &k, &index);
+    fz_status st = fz_sampler_draw(f->smp, k, index, &fr, err);
+    if (st != FZ_OK)
+      return st;
+    if (fr.s0.r[2] < f->fl.z_ground)
+      return fz_error_set(err, FZ_EINPUT,
+                          "segment[%d] fragment %ld: launch point z = %g m is below the ground "
+                          "plane z_ground = %g m: the munition's burst height must clear its "
+                          "casing (munition.burst)",
+                          k, index, fr.s0.r[2], f->fl.z_ground);
+  }
+  return FZ_OK;
+}
+
+void fz_farm_fly(fz_farm *f, long start, long n) {
+  if (n > f->block)
+    n = f->block;
+  if (start + n > f->total)
+    n = f->total - start;
+  f->n_slots = n > 0 ? n : 0;
+#pragma omp parallel num_threads(f->nt)
+  {
+    const int t = omp_get_thread_num();
+#pragma omp for schedule(dynamic, 1)
+    for (long i = 0; i < n; i++) {
+      int k;
+      long index;
+      locate(f, start + i, &k, &index);
+      fly_one(f, f->solvers[t], &f->results[t], k, index, &f->slots[i]);
+    }
+  } /* the barrier: every slot of the block is written */
+}
+
+/* Bytes of a slot up to its last ring. */
+static size_t slot_bytes(const slot *sl) {
+  int nr = sl->rec.n_rings;
+  if (nr < 0 || nr > FZ_MAX_RINGS)
+    nr = 0;
+  return offsetof(slot, rec) + offsetof(fz_zone_record, ring) +
+         (size_t)nr * sizeof(fz_zone_crossing);
+}
+
+size_t fz_farm_pack(const fz_farm *f, void *buf, size_t cap) {
+  size_t need = sizeof(long);
+  for (long i = 0; i < f->n_slots; i++)
+    need += slot_bytes(&f->slots[i]);
+  if (!buf || cap < need)
+    return need;
+  unsigned char *p = buf;
+  const long n = f->n_slots;
+  memcpy(p, &n, sizeof n);
+  p += sizeof n;
+  for (long i = 0; i < n; i++) {
+    const size_t b = slot_bytes(&f->slots[i]);
+    memcpy(p, &f->slots[i], b);
+    p += b;
+  }
+  return need;
+}
+
+fz_status fz_farm_unpack(fz_farm *f, const void *buf, size_t size, fz_error *err) {
+  const unsigned char *p = buf, *end = p + size;
+  long n;
+  if (size < sizeof n)
+    return fz_error_set(err, FZ_EINTERNAL, "farm: packed block of %zu bytes: too short", size);
+  memcpy(&n, p, sizeof n);
+  p += sizeof n;
+  if (n < 0 || n > f->block)
+    return fz_error_set(err, FZ_EINTERNAL, "farm: packed block of %ld slots (block %ld)", n,
+                        f->block);
+  const size_t fixed = offsetof(slot, rec) + offsetof(fz_zone_record, ring);
+  for (long i = 0; i < n; i++) {
+    slot *sl = &f->slots[i];
+    if ((size_t)(end - p) < fixed)
+      return fz_error_set(err, FZ_EINTERNAL, "farm: packed block truncated at slot %ld", i);
+    memcpy(sl, p, fixed);
+    const size_t b = slot_bytes(sl);
+    if ((size_t)(end - p) < b || sl->rec.n_rings < 0 || sl->rec.n_rings > FZ_MAX_RINGS)
+      return fz_error_set(err, FZ_EINTERNAL, "farm: packed block truncated at slot %ld", i);
+    memcpy(sl, p, b);
+    p += b;
+  }
+  if (p != end)
+    return fz_error_set(err, FZ_EINTERNAL, "farm: packed block has %zu bytes too many",
+                        (size_t)(end - p));
+  f->n_slots = n;
+  return FZ_OK;
+}
+
+fz_status fz_farm_commit(fz_farm *f, fz_zone *zone, fz_farm_record_fn record, void *user,
+                         fz_farm_stats *stats, fz_error *err) {
+  for (long i = 0; i < f->n_slots; i++) {
+    slot *sl = &f->slots[i];
+    if (sl->st != FZ_OK) {
+      *err = sl->err;
+      return sl->st;
+    }
+    fz_status st = fz_zone_add(zone, &sl->rec, err);
+    if (st != FZ_OK)
+      return st;
+    stats->flights++;
+    stats->steps += sl->row.steps;
+    if (sl->row.end == FZ_END_FAILED) {
+      stats->failed++;
+      sl->row.failure = tally(stats, &sl->row);
+    } else if (sl->row.end == FZ_END_TMAX) {
+      stats->tmax++;
+    }
+    if (record && record(user, &sl->row))
+      return fz_error_set(err, FZ_EIO, "farm: stopped by the record callback");
+  }
+  return FZ_OK;
+}
+
+int fz_farm_round_end(fz_farm *f, fz_zone *zone, long rounds_done, fz_farm_stats *stats) {
+  fz_error e;
+  fz_zone_set_rounds(zone, rounds_done < 1 ? 1 : rounds_done, &e);
+  stats->rounds = rounds_done;
+  stats->rel_stderr = NAN;
+  stats->converged = 0;
+  if (f->o.target_stderr > 0) {
+    fz_zone_output out;
+    if (fz_zone_finish(zone, &out, &e) == FZ_OK) {
+      const fz_metric *h = &out.metrics.hfd_ground_m;
+      if (h->value > 0 && isfinite(h->se))
+        stats->rel_stderr = h->se / h->value;
+      /* beyond the grid the value is the grid's edge, not an estimate: never converged */
+      stats->converged =
+          !h->beyond_grid && isfinite(stats->rel_stderr) && stats->rel_stderr < f->o.target_stderr;
+    }
+    if (stats->converged)
+      return 1;
+  } else {
+    fz_zone_output out;
+    if (rounds_done >= f->max_rounds && fz_zone_finish(zone, &out, &e) == FZ_OK &&
+        out.metrics.hfd_ground_m.value > 0)
+      stats->rel_stderr = out.metrics.hfd_ground_m.se / out.metrics.hfd_ground_m.value;
+  }
+  return rounds_done >= f->max_rounds;
+}
+
+fz_status fz_farm_drive(fz_farm *f, fz_zone *zone, const fz_farm_position *from,
+                        const fz_farm_hooks *h, fz_farm_stats *stats, fz_error *err) {
+  static const fz_farm_hooks none = {0};
+  if (!h)
+    h = &none;
+  fz_farm_position pos = {0, 0};
+  if (from) {
+    pos = *from;
+    if (pos.round < 0 || pos.round >= f->max_rounds || pos.next < 0 || pos.next > f->total)
+      return fz_error_set(err, FZ_EINPUT,
+                          "farm: resume position round %ld, fragment %ld is outside the run "
+                          "(%ld rounds of %ld fragments)",
+                          pos.round, pos.next, f->max_rounds, f->total);
+  } else {
+    memset(stats, 0, sizeof *stats);
+    stats->rel_stderr = NAN;
+  }
+  stats->threads = f->nt;
+  if (stats->ranks < 1)
+    stats->ranks = 1;
+  const double wall0 = stats->wall_s, t0 = omp_get_wtime();
+  const long planned = f->total * f->max_rounds;
+  for (;;) {
+    if (pos.next >= f->total) { /* a complete round: decide */
+      if (fz_farm_round_end(f, zone, pos.round + 1, stats))
+        break;
+      pos.round++;
+      pos.next = 0;
+    }
+    fz_status st = fz_farm_round(f, pos.round, err);
+    if (st != FZ_OK)
+      return st;
+    while (pos.next < f->total) {
+      const long n = f->total - pos.next < f->block ? f->total - pos.next : f->block;
+      fz_farm_fly(f, pos.next, n);
+      if ((st = fz_farm_commit(f, zone, h->record, h->user, stats, err)) != FZ_OK)
+        return st;
+      pos.next += n;
+      stats->wall_s = wall0 + (omp_get_wtime() - t0);
+      if (h->progress &&
+          h->progress(h->user, pos.round * f->total + pos.next, planned, stats->wall_s))
+        return fz_error_set(err, FZ_EIO, "farm: stopped by the progress callback");
+      if (h->block && h->block(h->user, &pos, stats))
+        return fz_error_set(err, FZ_EIO, "farm: stopped by the block callback");
+    }
+  }
+  stats->wall_s = wall0 + (omp_get_wtime() - t0);
+  stats->flights_per_s = stats->wall_s > 0 ? (double)stats->flights / stats->wall_s : 0.0;
+  return FZ_OK;
 }
 
 fz_status fz_farm_run(const fz_sampler *s, const fz_zone_opts *zo, fz_zone *zone,
                       const fz_farm_opts *o, fz_farm_record_fn record, fz_farm_progress_fn progress,
                       void *user, fz_farm_stats *stats, fz_error *err) {
   memset(stats, 0, sizeof *stats);
-  if (o->samples < 1)
-    return fz_error_set(err, FZ_EINPUT, "farm: samples = %ld: must be >= 1", o->samples);
-  if (o->block < 1 || o->block > 10000000)
-    return fz_error_set(err, FZ_EINPUT, "simulation.block = %ld: must be within [1, 1e7]",
-                        o->block);
-  if (o->threads < 0 || o->threads > 4096)
-    return fz_error_set(err, FZ_EINPUT, "simulation.threads = %d: must be within [0, 4096]",
-                        o->threads);
-  fz_status st = fz_zone_opts_check(zo, err);
-  if (st != FZ_OK)
+  if (o->rounds != 1 || o->target_stderr > 0)
+    return fz_error_set(err, FZ_EINPUT,
+                        "farm: fz_farm_run flies one round with the given sampler (rounds = %ld, "
+                        "target_stderr = %g: use fz_farm_create and fz_farm_drive)",
+                        o->rounds, o->target_stderr);
+  fz_status st;
+  fz_farm *f = farm_new(s, NULL, NULL, 0, zo, o, &st, err);
+  if (!f)
     return st;
-  if ((st = fz_atmosphere_check(&o->atm, err)) != FZ_OK ||
-      (st = fz_aero_model_check(&o->aero, err)) != FZ_OK)
-    return st;
-  fz_flight_opts fo = o->flight;
-  fo.dt_out = 0;
-  fz_zone_flight_rings(zo, &fo);
-  fo.ring_origin_set = 1; /* rings about the burst point, not each fragment's start */
-  fo.ring_origin[0] = zo->centre[0];
-  fo.ring_origin[1] = zo->centre[1];
-  if ((st = fz_flight_opts_check(&fo, err)) != FZ_OK)
-    return st;
-
-  const int nseg = fz_sampler_segments(s);
-  int *seg = malloc((size_t)(nseg > 0 ? nseg : 1) * sizeof *seg);
-  if (!seg)
-    return fz_error_set(err, FZ_ENOMEM, "out of memory (farm)");
-  int n_flown = 0;
-  for (int k = 0; k < nseg; k++)
-    if (!fz_sampler_segment_info(s, k)->inert)
-      seg[n_flown++] = k;
-  const long per = o->samples, total = (long)n_flown * per;
-  if (n_flown == 0) {
-    free(seg);
-    return fz_error_set(err, FZ_EINPUT, "segments: every segment is inert: nothing to fly");
-  }
-  /* the sample count must be the sampler's: the last index draws, the next does not */
-  {
-    fz_fragment f;
-    fz_error e2;
-    if (fz_sampler_draw(s, seg[0], per - 1, &f, err) != FZ_OK ||
-        fz_sampler_draw(s, seg[0], per, &f, &e2) == FZ_OK) {
-      free(seg);
-      return fz_error_set(err, FZ_EINPUT,
-                          "farm: samples = %ld is not the sampler's fragments.samples", per);
-    }
-  }
-  /* a launch point below the ground plane is a scenario error: find it before any flight
-   * (drawing is cheap next to flying) */
-  for (long p = 0; p < total; p++) {
-    int k;
-    long index;
-    fz_fragment f;
-    locate(seg, per, p, &k, &index);
-    if ((st = fz_sampler_draw(s, k, index, &f, err)) != FZ_OK) {
-      free(seg);
-      return st;
-    }
-    if (f.s0.r[2] < fo.z_ground) {
-      free(seg);
-      return fz_error_set(err, FZ_EINPUT,
-                          "segment[%d] fragment %ld: launch point z = %g m is below the ground "
-                          "plane z_ground = %g m: the munition's burst height must clear its "
-                          "casing (munition.burst)",
-                          k, index, f.s0.r[2], fo.z_ground);
-    }
-  }
-
-  const int nt = o->threads > 0 ? o->threads : omp_get_max_threads();
-  const long block = o->block < total ? o->block : total;
-  slot *slots = malloc((size_t)block * sizeof *slots);
-  fz_solver **solvers = calloc((size_t)nt, sizeof *solvers);
-  fz_flight_result *results = malloc((size_t)nt * sizeof *results);
-  if (!slots || !solvers || !results) {
-    st = fz_error_set(err, FZ_ENOMEM, "out of memory (farm blocks)");
-    goto done;
-  }
-  for (int t = 0; t < nt; t++)
-    if (!(solvers[t] = fz_solver_create(err))) {
-      st = FZ_EINTERNAL;
-      goto done;
-    }
-  stats->threads = nt;
-  const double t0 = omp_get_wtime();
-  for (long start = 0; start < total; start += block) {
-    const long n = total - start < block ? total - start : block;
-#pragma omp parallel num_threads(nt)
-    {
-      const int t = omp_get_thread_num();
-#pragma omp for schedule(dynamic, 1)
-      for (long i = 0; i < n; i++) {
-        int k;
-        long index;
-        locate(seg, per, start + i, &k, &index);
-        fly_one(s, zo, o, &fo, solvers[t], &results[t], k, index, &slots[i]);
-      }
-    } /* the barrier: every slot of the block is written */
-    for (long i = 0; i < n; i++) {
-      const slot *sl = &slots[i];
-      if (sl->st != FZ_OK) {
-        *err = sl->err;
-        st = sl->st;
-        goto done;
-      }
-      if ((st = fz_zone_add(zone, &sl->rec, err)) != FZ_OK)
-        goto done;
-      stats->flights++;
-      stats->steps += sl->row.steps;
-      if (sl->row.end == FZ_END_FAILED) {
-        stats->failed++;
-        tally(stats, &sl->row);
-      } else if (sl->row.end == FZ_END_TMAX) {
-        stats->tmax++;
-      }
-      if (record && record(user, &sl->row)) {
-        st = fz_error_set(err, FZ_EIO, "farm: stopped by the record callback");
-        goto done;
-      }
-    }
-    stats->wall_s = omp_get_wtime() - t0;
-    if (progress && progress(user, start + n, total, stats->wall_s)) {
-      st = fz_error_set(err, FZ_EIO, "farm: stopped by the progress callback");
-      goto done;
-    }
-  }
-  stats->wall_s = omp_get_wtime() - t0;
-  stats->flights_per_s = stats->wall_s > 0 ? (double)stats->flights / stats->wall_s : 0.0;
-  st = FZ_OK;
-done:
-  if (solvers)
-    for (int t = 0; t < nt; t++)
-      fz_solver_free(solvers[t]);
-  free(solvers);
-  free(results);
-  free(slots);
-  free(seg);
+  fz_farm_hooks h = {.record = record, .progress = progress, .user = user};
+  st = fz_farm_drive(f, zone, NULL, &h, stats, err);
+  fz_farm_free(f);
   return st;
 }

@@ -43,6 +43,7 @@ struct fz_zone {
   double *hist;
   double max_range, weight, weight_tmax, weight_failed;
   long flights, landed, tmax, failed;
+  long rounds; /* every weight sum is divided by it in fz_zone_finish (fz_zone_set_rounds) */
   /* outputs and workspace */
   double *x_edges, *y_edges, *d_all, *d_haz, *d_all_se, *d_haz_se, *ke_mean;
   double *r_edges, *phi_edges, *rc, *pd_all, *pd_haz, *pd_all_se, *pd_haz_se, *q_all, *q_haz,
@@ -222,6 +223,7 @@ fz_zone *fz_zone_create(const fz_zone_opts *o, fz_error *err) {
   z->nr = o->n_r;
   z->nphi = o->n_phi;
   z->G = o->groups;
+  z->rounds = 1;
   const size_t nc = (size_t)z->nx * (size_t)z->ny, np = (size_t)z->nr * (size_t)z->nphi;
   const size_t G = (size_t)z->G, nr = (size_t)z->nr;
   int ok = 1;
@@ -516,15 +518,17 @@ fz_status fz_zone_finish(fz_zone *z, fz_zone_output *out, fz_error *err) {
   const int nr = z->nr, nphi = z->nphi, G = z->G;
   const size_t nc = (size_t)z->nx * z->ny, np = (size_t)nr * nphi;
   const double scale = (double)G / (G - 1.0);
+  /* rounds: each round's weights sum to the real count, so R rounds stand for R events */
+  const double sr = 1.0 / (double)z->rounds, sr_jk = scale * sr;
   memset(out, 0, sizeof *out);
 
   /* Cartesian */
   const double ca = o->cell * o->cell;
   for (size_t i = 0; i < nc; i++) {
-    z->d_all[i] = z->c_w[i] / ca;
-    z->d_haz[i] = z->c_wh[i] / ca;
-    z->d_all_se[i] = sqrt(z->c_w2[i]) / ca;
-    z->d_haz_se[i] = sqrt(z->c_wh2[i]) / ca;
+    z->d_all[i] = sr * z->c_w[i] / ca;
+    z->d_haz[i] = sr * z->c_wh[i] / ca;
+    z->d_all_se[i] = sr * sqrt(z->c_w2[i]) / ca;
+    z->d_haz_se[i] = sr * sqrt(z->c_wh2[i]) / ca;
     z->ke_mean[i] = z->c_w[i] > 0 ? z->c_we[i] / z->c_w[i] : 0.0;
   }
   /* polar cells */
@@ -535,12 +539,12 @@ fz_status fz_zone_finish(fz_zone *z, fz_zone_output *out, fz_error *err) {
     const double tcell = z->rc[j] * dphi * o->h_target;
     for (int k = 0; k < nphi; k++) {
       const size_t i = (size_t)j * nphi + k;
-      z->pd_all[i] = z->p_w[i] / cell;
-      z->pd_haz[i] = z->p_wh[i] / cell;
-      z->pd_all_se[i] = sqrt(z->p_w2[i]) / cell;
-      z->pd_haz_se[i] = sqrt(z->p_wh2[i]) / cell;
-      z->q_all[i] = z->t_w[i] / tcell;
-      z->q_haz[i] = z->t_wh[i] / tcell;
+      z->pd_all[i] = sr * z->p_w[i] / cell;
+      z->pd_haz[i] = sr * z->p_wh[i] / cell;
+      z->pd_all_se[i] = sr * sqrt(z->p_w2[i]) / cell;
+      z->pd_haz_se[i] = sr * sqrt(z->p_wh2[i]) / cell;
+      z->q_all[i] = sr * z->t_w[i] / tcell;
+      z->q_haz[i] = sr * z->t_wh[i] / tcell;
       z->p_hit[i] = -expm1(-(z->q_haz[i] * o->a_target + z->pd_haz[i] * o->a_top));
     }
   }
@@ -560,7 +564,7 @@ fz_status fz_zone_finish(fz_zone *z, fz_zone_output *out, fz_error *err) {
     }
     const double norm[4] = {ring, ring, tring, tring};
     for (int q = 0; q < 4; q++)
-      z->prof[2 * q][j] = s[q] / norm[q];
+      z->prof[2 * q][j] = sr * s[q] / norm[q];
     z->prof[8][j] = -expm1(-(z->prof[6][j] * o->a_target + z->prof[2][j] * o->a_top));
     for (int g = 0; g < G; g++) {
       double gs[4] = {z->g_pw[(size_t)g * nr + j], 0, z->g_tw[(size_t)g * nr + j], 0};
@@ -570,7 +574,7 @@ fz_status fz_zone_finish(fz_zone *z, fz_zone_output *out, fz_error *err) {
       }
       double rep[4];
       for (int q = 0; q < 4; q++) {
-        rep[q] = scale * (s[q] - gs[q]) / norm[q];
+        rep[q] = sr_jk * (s[q] - gs[q]) / norm[q];
         th[(size_t)q * G + g] = rep[q];
       }
       th[(size_t)4 * G + g] = -expm1(-(rep[3] * o->a_target + rep[1] * o->a_top));
@@ -583,7 +587,7 @@ fz_status fz_zone_finish(fz_zone *z, fz_zone_output *out, fz_error *err) {
   fz_zone_metrics *m = &out->metrics;
   double v[M_N], rv[M_N];
   int bey[M_N], rb[M_N];
-  polar_metrics(z, z->p_wh, z->t_wh, 1.0, v, bey);
+  polar_metrics(z, z->p_wh, z->t_wh, sr, v, bey);
   const double q99 = hist_quantile(z->hist, 0.99, z->max_range);
   const double q999 = hist_quantile(z->hist, 0.999, z->max_range);
   double *tm = z->theta; /* reused: (M_N + 3) x G */
@@ -593,7 +597,7 @@ fz_status fz_zone_finish(fz_zone *z, fz_zone_output *out, fz_error *err) {
       z->rep_pwh[i] = z->p_wh[i] - gp[i];
       z->rep_twh[i] = z->t_wh[i] - gt[i];
     }
-    polar_metrics(z, z->rep_pwh, z->rep_twh, scale, rv, rb);
+    polar_metrics(z, z->rep_pwh, z->rep_twh, sr_jk, rv, rb);
     for (int q = 0; q < M_N; q++)
       tm[(size_t)q * G + g] = rv[q];
     const double *gh = z->g_hist + (size_t)g * HIST_N;
@@ -601,7 +605,7 @@ fz_status fz_zone_finish(fz_zone *z, fz_zone_output *out, fz_error *err) {
       z->rep_hist[b] = z->hist[b] - gh[b];
     tm[(size_t)M_N * G + g] = hist_quantile(z->rep_hist, 0.99, z->max_range);
     tm[(size_t)(M_N + 1) * G + g] = hist_quantile(z->rep_hist, 0.999, z->max_range);
-    tm[(size_t)(M_N + 2) * G + g] = scale * (z->weight - z->g_weight[g]);
+    tm[(size_t)(M_N + 2) * G + g] = sr_jk * (z->weight - z->g_weight[g]);
   }
   double se[M_N + 3];
   for (int q = 0; q < M_N + 3; q++)
@@ -617,13 +621,14 @@ fz_status fz_zone_finish(fz_zone *z, fz_zone_output *out, fz_error *err) {
   m->max_range_m = metric(z->max_range, NAN, z->max_range >= hist_edge(HIST_N - 1));
   m->range_q99_m = metric(q99, se[M_N], 0);
   m->range_q999_m = metric(q999, se[M_N + 1], 0);
-  m->fragments_real = metric(z->weight, se[M_N + 2], 0);
+  m->fragments_real = metric(sr * z->weight, se[M_N + 2], 0);
   m->flights = z->flights;
   m->flights_landed = z->landed;
   m->flights_tmax = z->tmax;
   m->flights_failed = z->failed;
-  m->weight_tmax = z->weight_tmax;
-  m->weight_failed = z->weight_failed;
+  m->weight_tmax = sr * z->weight_tmax;
+  m->weight_failed = sr * z->weight_failed;
+  m->rounds = z->rounds;
 
   out->nx = z->nx;
   out->ny = z->ny;
@@ -658,5 +663,171 @@ fz_status fz_zone_finish(fz_zone *z, fz_zone_output *out, fz_error *err) {
   out->prof_flux_hazard_se = z->prof[7];
   out->prof_p_hit = z->prof[8];
   out->prof_p_hit_se = z->prof[9];
+  return FZ_OK;
+}
+
+/* ------------------------------------------------------------------ */
+/* Rounds and the accumulator's state (resume, MPI)                    */
+/* ------------------------------------------------------------------ */
+
+fz_status fz_zone_set_rounds(fz_zone *z, long rounds, fz_error *err) {
+  if (rounds < 1 || rounds > 1000000000L)
+    return fz_error_set(err, FZ_EINPUT, "zone rounds = %ld: must be within [1, 1e9]", rounds);
+  z->rounds = rounds;
+  return FZ_OK;
+}
+
+long fz_zone_rounds(const fz_zone *z) {
+  return z->rounds;
+}
+
+/*
+ * The state is a flat byte image: a header of 64-bit words (magic, layout version, grid
+ * sizes, the bits of every zone setting), the scalar sums and counters, then every
+ * accumulator array in a fixed order, each as native doubles (or longs) copied bit for bit.
+ * Outputs and workspace are not part of it: fz_zone_finish recomputes them. Same machine
+ * layout assumed (a checkpoint is read back by the same build).
+ */
+#define STATE_MAGIC 0x31454e4f5a5a46ULL /* "FZZONE1" */
+#define STATE_HEAD 24
+
+static void state_head(const fz_zone *z, uint64_t h[STATE_HEAD]) {
+  const fz_zone_opts *o = &z->o;
+  const double d[] = {o->centre[0], o->centre[1], o->half_extent,  o->cell,
+                      o->dr,        o->e_crit,    o->density_crit, o->h_target,
+                      o->a_target,  o->a_top,     o->p_lethal};
+  memset(h, 0, STATE_HEAD * sizeof *h);
+  h[0] = STATE_MAGIC;
+  h[1] = 1; /* layout version */
+  h[2] = (uint64_t)z->nx;
+  h[3] = (uint64_t)z->ny;
+  h[4] = (uint64_t)z->nr;
+  h[5] = (uint64_t)z->nphi;
+  h[6] = (uint64_t)z->G;
+  h[7] = HIST_N;
+  h[8] = sizeof(double);
+  h[9] = sizeof(long);
+  for (size_t i = 0; i < sizeof d / sizeof d[0]; i++)
+    memcpy(&h[10 + i], &d[i], sizeof(double));
+}
+
+/* The arrays of the state, in order, with their lengths (doubles). */
+typedef struct {
+  double *p;
+  size_t n;
+} state_array;
+
+static int state_arrays(const fz_zone *z, state_array a[24]) {
+  const size_t nc = (size_t)z->nx * z->ny, np = (size_t)z->nr * z->nphi, G = (size_t)z->G,
+               nr = (size_t)z->nr;
+  int k = 0;
+#define ARR(ptr, len) a[k++] = (state_array){(ptr), (len)}
+  ARR(z->c_w, nc);
+  ARR(z->c_w2, nc);
+  ARR(z->c_wh, nc);
+  ARR(z->c_wh2, nc);
+  ARR(z->c_we, nc);
+  ARR(z->c_emax, nc);
+  ARR(z->p_w, np);
+  ARR(z->p_w2, np);
+  ARR(z->p_wh, np);
+  ARR(z->p_wh2, np);
+  ARR(z->t_w, np);
+  ARR(z->t_w2, np);
+  ARR(z->t_wh, np);
+  ARR(z->t_wh2, np);
+  ARR(z->g_pwh, G * np);
+  ARR(z->g_twh, G * np);
+  ARR(z->g_pw, G * nr);
+  ARR(z->g_tw, G * nr);
+  ARR(z->g_weight, G);
+  ARR(z->g_hist, G * HIST_N);
+  ARR(z->hist, (size_t)HIST_N);
+#undef ARR
+  return k;
+}
+
+#define STATE_SCALARS 4 /* max_range, weight, weight_tmax, weight_failed */
+#define STATE_COUNTS 5  /* flights, landed, tmax, failed, rounds */
+
+size_t fz_zone_state_size(const fz_zone *z) {
+  state_array a[24];
+  const int n = state_arrays(z, a);
+  size_t bytes = STATE_HEAD * sizeof(uint64_t) + STATE_SCALARS * sizeof(double) +
+                 STATE_COUNTS * sizeof(long) + (size_t)z->nx * z->ny * sizeof(long);
+  for (int i = 0; i < n; i++)
+    bytes += a[i].n * sizeof(double);
+  return bytes;
+}
+
+void fz_zone_state_save(const fz_zone *z, void *buf) {
+  unsigned char *p = buf;
+  uint64_t h[STATE_HEAD];
+  state_head(z, h);
+  memcpy(p, h, sizeof h);
+  p += sizeof h;
+  const double sc[STATE_SCALARS] = {z->max_range, z->weight, z->weight_tmax, z->weight_failed};
+  memcpy(p, sc, sizeof sc);
+  p += sizeof sc;
+  const long cn[STATE_COUNTS] = {z->flights, z->landed, z->tmax, z->failed, z->rounds};
+  memcpy(p, cn, sizeof cn);
+  p += sizeof cn;
+  const size_t nc = (size_t)z->nx * z->ny;
+  memcpy(p, z->c_n, nc * sizeof(long));
+  p += nc * sizeof(long);
+  state_array a[24];
+  const int n = state_arrays(z, a);
+  for (int i = 0; i < n; i++) {
+    memcpy(p, a[i].p, a[i].n * sizeof(double));
+    p += a[i].n * sizeof(double);
+  }
+}
+
+fz_status fz_zone_state_load(fz_zone *z, const void *buf, size_t size, fz_error *err) {
+  const unsigned char *p = buf;
+  if (size != fz_zone_state_size(z))
+    return fz_error_set(err, FZ_EINPUT,
+                        "zone state: %zu bytes, this zone's is %zu (other grid settings?)", size,
+                        fz_zone_state_size(z));
+  uint64_t h[STATE_HEAD], mine[STATE_HEAD];
+  memcpy(h, p, sizeof h);
+  state_head(z, mine);
+  if (h[0] != STATE_MAGIC || h[1] != mine[1])
+    return fz_error_set(err, FZ_EINPUT,
+                        "zone state: not a fragzone zone state (or another "
+                        "version of it)");
+  for (int i = 2; i < STATE_HEAD; i++)
+    if (h[i] != mine[i])
+      return fz_error_set(err, FZ_EINPUT,
+                          "zone state: made with other zone settings (word %d differs): the "
+                          "zone group must be the same",
+                          i);
+  p += sizeof h;
+  double sc[STATE_SCALARS];
+  memcpy(sc, p, sizeof sc);
+  p += sizeof sc;
+  long cn[STATE_COUNTS];
+  memcpy(cn, p, sizeof cn);
+  p += sizeof cn;
+  if (cn[4] < 1)
+    return fz_error_set(err, FZ_EINPUT, "zone state: rounds = %ld: corrupt", cn[4]);
+  z->max_range = sc[0];
+  z->weight = sc[1];
+  z->weight_tmax = sc[2];
+  z->weight_failed = sc[3];
+  z->flights = cn[0];
+  z->landed = cn[1];
+  z->tmax = cn[2];
+  z->failed = cn[3];
+  z->rounds = cn[4];
+  const size_t nc = (size_t)z->nx * z->ny;
+  memcpy(z->c_n, p, nc * sizeof(long));
+  p += nc * sizeof(long);
+  state_array a[24];
+  const int n = state_arrays(z, a);
+  for (int i = 0; i < n; i++) {
+    memcpy(a[i].p, p, a[i].n * sizeof(double));
+    p += a[i].n * sizeof(double);
+  }
   return FZ_OK;
 }

@@ -347,6 +347,34 @@ Test(hazard_cli, a_forced_solver_failure_is_counted_and_the_run_completes) {
   run_free(&r);
 }
 
+Test(hazard_cli, report_says_how_many_flights_failed_and_why_by_reason) {
+  const char *c = cfg("fr.cfg", "");
+  run_result r =
+      run("hazard", c, "-o", "fr.h5", "--fragments", "--set", "solver.max_steps=5", NULL);
+  cr_assert_eq(r.status, 0, "stderr: %s", r.err);
+  run_free(&r);
+  run_result t = run("report", "fr.h5", NULL);
+  cr_assert_eq(t.status, 0);
+  cr_expect(strstr(t.out, "failed flights") != NULL &&
+                strstr(t.out, "32 of 32 flights: CV_") != NULL,
+            "%s", t.out);
+  run_free(&t);
+  run_result j = run("report", "fr.h5", "--json", NULL);
+  cr_assert_eq(j.status, 0);
+  cr_expect(strstr(j.out, "\"failures\": {\"CV_") != NULL, "%s", j.out);
+  run_free(&j);
+  /* every failed row of /fragments names its reason (index into failure_reasons) */
+  hid_t f = H5Fopen(tmp("fr.h5"), H5F_ACC_RDONLY, H5P_DEFAULT);
+  cr_assert(f >= 0);
+  int status[32], failure[32];
+  cr_assert(H5LTread_dataset_int(f, "/fragments/status", status) >= 0);
+  cr_assert(H5LTread_dataset_int(f, "/fragments/failure", failure) >= 0);
+  for (int i = 0; i < 32; i++)
+    cr_expect(status[i] == 2 && failure[i] == 0, "row %d: status %d, failure %d", i, status[i],
+              failure[i]);
+  H5Fclose(f);
+}
+
 /* One bad scenario: exit 2, the message has each of the needles, and no file. */
 static void expect_bad(const char *name, const char *extra, const char *const *needles) {
   const char *c = cfg(name, extra);
@@ -355,6 +383,7 @@ static void expect_bad(const char *name, const char *extra, const char *const *n
   for (const char *const *n = needles; *n; n++)
     cr_expect(strstr(r.err, *n) != NULL, "%s: message lacks '%s': %s", name, *n, r.err);
   cr_expect(access(tmp("bad.h5"), F_OK) != 0, "%s: a file was written", name);
+  cr_expect(access(tmp("bad.h5.partial"), F_OK) != 0, "%s: a partial file was left", name);
   run_free(&r);
 }
 
@@ -448,9 +477,9 @@ Test(hazard_cli, a_mass_table_replaces_mott_and_its_count_is_the_weight) {
 }
 
 Test(hazard_cli, usage_errors_and_report_on_a_foreign_file_exit_2) {
-  run_result r = run("hazard", cfg("u.cfg", ""), "--resume", NULL);
+  run_result r = run("hazard", cfg("u.cfg", ""), "--target-stderr", "fast", NULL);
   cr_expect_eq(r.status, 2);
-  cr_expect(strstr(r.err, "not implemented") != NULL, "%s", r.err);
+  cr_expect(strstr(r.err, "target_stderr") != NULL, "%s", r.err);
   run_free(&r);
   r = run("report", "missing.h5", NULL);
   cr_expect_eq(r.status, 2);

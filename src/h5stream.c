@@ -1,0 +1,454 @@
+/*
+ * h5stream.c -- the resumable hazard output (see h5stream.h): a partial file with
+ * double-buffered checkpoints and an extendable /fragments table, renamed when complete.
+ */
+#include "h5stream.h"
+#include "h5out.h"
+
+#include <errno.h>
+#include <fcntl.h>
+#include <hdf5_hl.h>
+#include <signal.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+#include <unistd.h>
+
+#define MARKER_MAGIC 0x31544b43505a46LL /* "FZPCKT1" */
+#define MARKER_N 8 /* magic, seq, slot, round, next, rows, sessions, checksum of the image */
+#define MARKER_WORDS (MARKER_N + 1) /* + checksum of the marker's words */
+
+/* FNV-1a, 64 bits: cheap and enough to tell a torn image from a complete one. */
+static uint64_t fnv1a(const void *p, size_t n) {
+  const unsigned char *b = p;
+  uint64_t h = 1469598103934665603ULL;
+  for (size_t i = 0; i < n; i++) {
+    h ^= b[i];
+    h *= 1099511628211ULL;
+  }
+  return h;
+}
+
+void fz_h5s_partial_name(const char *path, char *out, size_t n) {
+  snprintf(out, n, "%s.partial", path);
+}
+
+static void reset(fz_h5s_file *f) {
+  f->file = f->state[0] = f->state[1] = f->marker = H5I_INVALID_HID;
+  for (int c = 0; c < FZ_H5S_MAX_COLS; c++)
+    f->col_ds[c] = H5I_INVALID_HID;
+  f->seq = 0;
+  f->rows = 0;
+  f->ncols = 0;
+}
+
+static void close_objects(fz_h5s_file *f) {
+  for (int i = 0; i < 2; i++)
+    if (f->state[i] >= 0)
+      H5Dclose(f->state[i]);
+  if (f->marker >= 0)
+    H5Dclose(f->marker);
+  for (int c = 0; c < FZ_H5S_MAX_COLS; c++)
+    if (f->col_ds[c] >= 0)
+      H5Dclose(f->col_ds[c]);
+  f->state[0] = f->state[1] = f->marker = H5I_INVALID_HID;
+  for (int c = 0; c < FZ_H5S_MAX_COLS; c++)
+    f->col_ds[c] = H5I_INVALID_HID;
+}
+
+void fz_h5s_close(fz_h5s_file *f) {
+  close_objects(f);
+  if (f->file >= 0)
+    fz_h5_close_file(f->file);
+  f->file = H5I_INVALID_HID;
+}
+
+static fz_status set_names(fz_h5s_file *f, const char *path, fz_error *err) {
+  if (snprintf(f->path, sizeof f->path, "%s", path) >= (int)sizeof f->path)
+    return fz_error_set(err, FZ_EIO, "%s: path too long", path);
+  fz_h5s_partial_name(path, f->partial, sizeof f->partial);
+  return FZ_OK;
+}
+
+static fz_status attr_str(hid_t file, const char *name, const char *value, const char *what,
+                          fz_error *err) {
+  if (H5LTset_attribute_string(file, "/", name, value) < 0)
+    return fz_error_set(err, FZ_EIO, "%s: cannot write the attribute %s", what, name);
+  return FZ_OK;
+}
+
+/* A contiguous dataset of n elements of type, allocated now (its writes touch no metadata). */
+static hid_t fixed_dataset(hid_t loc, const char *name, hid_t type, hsize_t n) {
+  hid_t space = H5Screate_simple(1, &n, NULL);
+  hid_t dcpl = H5Pcreate(H5P_DATASET_CREATE);
+  hid_t ds = H5I_INVALID_HID;
+  if (space >= 0 && dcpl >= 0 && H5Pset_layout(dcpl, H5D_CONTIGUOUS) >= 0 &&
+      H5Pset_alloc_time(dcpl, H5D_ALLOC_TIME_EARLY) >= 0 &&
+      H5Pset_fill_time(dcpl, H5D_FILL_TIME_NEVER) >= 0 && H5Pset_obj_track_times(dcpl, 0) >= 0)
+    ds = H5Dcreate2(loc, name, type, space, H5P_DEFAULT, dcpl, H5P_DEFAULT);
+  if (dcpl >= 0)
+    H5Pclose(dcpl);
+  if (space >= 0)
+    H5Sclose(space);
+  return ds;
+}
+
+#define TABLE_CHUNK 4096 /* rows per chunk */
+
+/* The table is only ever appended to: a chunk cache of two chunks per column is enough,
+ * where HDF5's default 1 MB per dataset would grow the run's memory by up to 1 MB a
+ * column as the rows come (bounded, but 23 MB for nothing). */
+static hid_t table_dapl(void) {
+  hid_t dapl = H5Pcreate(H5P_DATASET_ACCESS);
+  if (dapl >= 0 && H5Pset_chunk_cache(dapl, 17, 2 * TABLE_CHUNK * sizeof(double), 1.0) < 0) {
+    H5Pclose(dapl);
+    return H5P_DEFAULT;
+  }
+  return dapl >= 0 ? dapl : H5P_DEFAULT;
+}
+
+static fz_status create_table(fz_h5s_file *f, const fz_h5s_col *cols, int ncols, fz_error *err) {
+  if (ncols > FZ_H5S_MAX_COLS)
+    return fz_error_set(err, FZ_EINTERNAL, "h5stream: %d columns, at most %d", ncols,
+                        FZ_H5S_MAX_COLS);
+  f->ncols = ncols;
+  if (ncols == 0)
+    return FZ_OK;
+  hid_t g = H5Gcreate2(f->file, "fragments", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+  if (g < 0)
+    return fz_error_set(err, FZ_EIO, "%s: cannot create /fragments", f->partial);
+  fz_status st = FZ_OK;
+  const hsize_t zero = 0, unlimited = H5S_UNLIMITED, chunk = TABLE_CHUNK;
+  const hid_t dapl = table_dapl();
+  for (int c = 0; c < ncols && st == FZ_OK; c++) {
+    f->cols[c] = cols[c];
+    hid_t space = H5Screate_simple(1, &zero, &unlimited);
+    hid_t dcpl = H5Pcreate(H5P_DATASET_CREATE);
+    if (space < 0 || dcpl < 0 || H5Pset_chunk(dcpl, 1, &chunk) < 0 ||
+        (f->col_ds[c] = H5Dcreate2(g, cols[c].name, cols[c].is_int ? H5T_STD_I32LE : H5T_IEEE_F64LE,
+                                   space, H5P_DEFAULT, dcpl, dapl)) < 0 ||
+        H5LTset_attribute_string(g, cols[c].name, "units", cols[c].units) < 0 ||
+        H5LTset_attribute_string(g, cols[c].name, "description", cols[c].description) < 0)
+      st = fz_error_set(err, FZ_EIO, "%s: cannot create /fragments/%s", f->partial, cols[c].name);
+    if (dcpl >= 0)
+      H5Pclose(dcpl);
+    if (space >= 0)
+      H5Sclose(space);
+  }
+  if (dapl != H5P_DEFAULT)
+    H5Pclose(dapl);
+  H5Gclose(g);
+  return st;
+}
+
+static fz_status flush(fz_h5s_file *f, fz_error *err) {
+  if (H5Fflush(f->file, H5F_SCOPE_LOCAL) < 0)
+    return fz_error_set(err, FZ_EIO, "%s: cannot flush the file (disk full?)", f->partial);
+  return FZ_OK;
+}
+
+fz_status fz_h5s_create(fz_h5s_file *f, const char *path, const char *config_text,
+                        const char *command, const char *resume_config, const char *resume_settings,
+                        size_t state_bytes, const fz_h5s_col *cols, int ncols, fz_error *err) {
+  fz_h5_init(); /* HDF5 1.10 crashes at exit after a failed close: see h5out.h */
+  H5Eset_auto2(H5E_DEFAULT, NULL, NULL);
+  /* a file-size limit must make a write fail with a message, not kill the run */
+  signal(SIGXFSZ, SIG_IGN);
+  reset(f);
+  fz_status st = set_names(f, path, err);
+  if (st != FZ_OK)
+    return st;
+  f->state_bytes = state_bytes;
+  f->file = H5Fcreate(f->partial, H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
+  if (f->file < 0)
+    return fz_error_set(err, FZ_EIO, "%s: cannot create the HDF5 file (is the directory writable?)",
+                        f->partial);
+  char created[64] = "unknown";
+  {
+    time_t now = time(NULL);
+    struct tm tm;
+    if (now != (time_t)-1 && gmtime_r(&now, &tm))
+      strftime(created, sizeof created, "%Y-%m-%dT%H:%M:%SZ", &tm);
+  }
+  hid_t g = H5I_INVALID_HID;
+  if ((st = attr_str(f->file, "fragzone_version", FZ_VERSION, f->partial, err)) != FZ_OK ||
+      (st = attr_str(f->file, "config", config_text, f->partial, err)) != FZ_OK ||
+      (st = attr_str(f->file, "created", created, f->partial, err)) != FZ_OK ||
+      (st = attr_str(f->file, "command", command, f->partial, err)) != FZ_OK ||
+      (st = attr_str(f->file, "resume_config", resume_config, f->partial, err)) != FZ_OK ||
+      (st = attr_str(f->file, "resume_settings", resume_settings, f->partial, err)) != FZ_OK)
+    goto fail;
+  if ((g = H5Gcreate2(f->file, "checkpoint", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT)) < 0 ||
+      (f->state[0] = fixed_dataset(g, "state0", H5T_NATIVE_UCHAR, state_bytes)) < 0 ||
+      (f->state[1] = fixed_dataset(g, "state1", H5T_NATIVE_UCHAR, state_bytes)) < 0 ||
+      (f->marker = fixed_dataset(g, "marker", H5T_STD_I64LE, MARKER_WORDS)) < 0) {
+    st = fz_error_set(err, FZ_EIO, "%s: cannot create /checkpoint", f->partial);
+    goto fail;
+  }
+  {
+    long long m[MARKER_WORDS] = {0}; /* sequence 0: no checkpoint yet */
+    if (H5Dwrite(f->marker, H5T_NATIVE_LLONG, H5S_ALL, H5S_ALL, H5P_DEFAULT, m) < 0) {
+      st = fz_error_set(err, FZ_EIO, "%s: cannot write /checkpoint/marker", f->partial);
+      goto fail;
+    }
+  }
+  H5Gclose(g);
+  g = H5I_INVALID_HID;
+  if ((st = create_table(f, cols, ncols, err)) != FZ_OK || (st = flush(f, err)) != FZ_OK)
+    goto fail;
+  return FZ_OK;
+fail:
+  if (g >= 0)
+    H5Gclose(g);
+  fz_h5s_close(f);
+  remove(f->partial);
+  return st;
+}
+
+static char *read_attr(hid_t file, const char *name) {
+  if (H5Aexists_by_name(file, "/", name, H5P_DEFAULT) <= 0)
+    return NULL;
+  H5T_class_t cls;
+  size_t size;
+  hsize_t dims[1] = {0};
+  if (H5LTget_attribute_info(file, "/", name, dims, &cls, &size) < 0 || cls != H5T_STRING)
+    return NULL;
+  char *s = calloc(1, size + 1);
+  if (s && H5LTget_attribute_string(file, "/", name, s) < 0) {
+    free(s);
+    return NULL;
+  }
+  return s;
+}
+
+/* The first line where a and b differ, for the message. */
+static void first_difference(const char *a, const char *b, char *out, size_t n) {
+  int line = 1;
+  const char *la = a, *lb = b;
+  while (*a && *a == *b) {
+    if (*a == '\n') {
+      line++;
+      la = a + 1;
+      lb = b + 1;
+    }
+    a++;
+    b++;
+  }
+  int na = (int)strcspn(la, "\n"), nb = (int)strcspn(lb, "\n");
+  snprintf(out, n, "line %d: here '%.*s', in the partial file '%.*s'", line, na > 100 ? 100 : na,
+           la, nb > 100 ? 100 : nb, lb);
+}
+
+fz_status fz_h5s_resume(fz_h5s_file *f, const char *path, const char *resume_config,
+                        const char *resume_settings, size_t state_bytes, const fz_h5s_col *cols,
+                        int ncols, void *state, fz_h5s_meta *meta, int *found, fz_error *err) {
+  fz_h5_init(); /* HDF5 1.10 crashes at exit after a failed close: see h5out.h */
+  H5Eset_auto2(H5E_DEFAULT, NULL, NULL);
+  signal(SIGXFSZ, SIG_IGN);
+  reset(f);
+  *found = 0;
+  fz_status st = set_names(f, path, err);
+  if (st != FZ_OK)
+    return st;
+  f->state_bytes = state_bytes;
+  if (access(f->partial, F_OK) != 0)
+    return FZ_OK;
+  if (H5Fis_hdf5(f->partial) <= 0)
+    return fz_error_set(err, FZ_EINPUT,
+                        "--resume: %s is not an HDF5 file (remove it, or run without --resume "
+                        "to replace it)",
+                        f->partial);
+  f->file = H5Fopen(f->partial, H5F_ACC_RDWR, H5P_DEFAULT);
+  if (f->file < 0)
+    return fz_error_set(err, FZ_EINPUT,
+                        "--resume: cannot open %s for writing (damaged, or another run has it "
+                        "open?); run without --resume to start afresh",
+                        f->partial);
+  char *cfg = read_attr(f->file, "resume_config"), *set = read_attr(f->file, "resume_settings");
+  char why[400];
+  st = FZ_OK;
+  if (!cfg || !set || H5Lexists(f->file, "checkpoint", H5P_DEFAULT) <= 0) {
+    st = fz_error_set(err, FZ_EINPUT,
+                      "--resume: %s is not a partial fragzone hazard file (no resume "
+                      "attributes or /checkpoint)",
+                      f->partial);
+  } else if (strcmp(set, resume_settings) != 0) {
+    st = fz_error_set(err, FZ_EINPUT,
+                      "--resume: %s was made with other settings: it has '%.150s', this run "
+                      "'%.150s'; give the same options, or run without --resume to start afresh",
+                      f->partial, set, resume_settings);
+  } else if (strcmp(cfg, resume_config) != 0) {
+    first_difference(resume_config, cfg, why, sizeof why);
+    st = fz_error_set(err, FZ_EINPUT,
+                      "--resume: %s was made from another config text (%s); resume with the "
+                      "same config and --set options, or run without --resume to start afresh",
+                      f->partial, why);
+  }
+  free(cfg);
+  free(set);
+  if (st != FZ_OK) {
+    fz_h5s_close(f);
+    return st;
+  }
+  if ((f->state[0] = H5Dopen2(f->file, "checkpoint/state0", H5P_DEFAULT)) < 0 ||
+      (f->state[1] = H5Dopen2(f->file, "checkpoint/state1", H5P_DEFAULT)) < 0 ||
+      (f->marker = H5Dopen2(f->file, "checkpoint/marker", H5P_DEFAULT)) < 0) {
+    fz_h5s_close(f);
+    return fz_error_set(err, FZ_EINPUT, "--resume: %s: /checkpoint is incomplete", f->partial);
+  }
+  for (int i = 0; i < 2; i++) {
+    hid_t sp = H5Dget_space(f->state[i]);
+    hsize_t n = 0;
+    if (sp >= 0)
+      H5Sget_simple_extent_dims(sp, &n, NULL);
+    if (sp >= 0)
+      H5Sclose(sp);
+    if (n != state_bytes) {
+      fz_h5s_close(f);
+      return fz_error_set(err, FZ_EINPUT,
+                          "--resume: %s: its checkpoint holds %llu bytes, this run's %zu (made by "
+                          "another fragzone build?)",
+                          f->partial, (unsigned long long)n, state_bytes);
+    }
+  }
+  long long m[MARKER_WORDS];
+  if (H5Dread(f->marker, H5T_NATIVE_LLONG, H5S_ALL, H5S_ALL, H5P_DEFAULT, m) < 0) {
+    fz_h5s_close(f);
+    return fz_error_set(err, FZ_EINPUT, "--resume: %s: cannot read the checkpoint marker",
+                        f->partial);
+  }
+  if (m[1] == 0) { /* killed before the first checkpoint: nothing to keep */
+    fz_h5s_close(f);
+    return FZ_OK;
+  }
+  const int slot = (int)m[2];
+  if (m[0] != MARKER_MAGIC || (uint64_t)m[MARKER_N] != fnv1a(m, MARKER_N * sizeof m[0]) ||
+      (slot != 0 && slot != 1)) {
+    fz_h5s_close(f);
+    return fz_error_set(err, FZ_EINPUT,
+                        "--resume: %s: the checkpoint marker is damaged; run without --resume",
+                        f->partial);
+  }
+  if (H5Dread(f->state[slot], H5T_NATIVE_UCHAR, H5S_ALL, H5S_ALL, H5P_DEFAULT, state) < 0 ||
+      (uint64_t)m[7] != fnv1a(state, state_bytes)) {
+    fz_h5s_close(f);
+    return fz_error_set(err, FZ_EINPUT,
+                        "--resume: %s: checkpoint %lld is damaged (checksum); run without "
+                        "--resume",
+                        f->partial, m[1]);
+  }
+  f->seq = m[1];
+  meta->round = m[3];
+  meta->next = m[4];
+  meta->rows = m[5];
+  meta->sessions = m[6];
+  /* the table: the same columns, cut back to the checkpoint's rows */
+  f->ncols = ncols;
+  hid_t g = ncols ? H5Gopen2(f->file, "fragments", H5P_DEFAULT) : H5I_INVALID_HID;
+  if (ncols && g < 0) {
+    fz_h5s_close(f);
+    return fz_error_set(err, FZ_EINPUT, "--resume: %s has no /fragments table", f->partial);
+  }
+  const hid_t dapl = table_dapl();
+  for (int c = 0; c < ncols && st == FZ_OK; c++) {
+    f->cols[c] = cols[c];
+    const hsize_t rows = (hsize_t)meta->rows;
+    if ((f->col_ds[c] = H5Dopen2(g, cols[c].name, dapl)) < 0 ||
+        H5Dset_extent(f->col_ds[c], &rows) < 0)
+      st = fz_error_set(err, FZ_EINPUT, "--resume: %s: cannot open /fragments/%s", f->partial,
+                        cols[c].name);
+  }
+  if (dapl != H5P_DEFAULT)
+    H5Pclose(dapl);
+  if (g >= 0)
+    H5Gclose(g);
+  f->rows = meta->rows;
+  if (st == FZ_OK)
+    st = flush(f, err);
+  if (st != FZ_OK) {
+    fz_h5s_close(f);
+    return st;
+  }
+  *found = 1;
+  return FZ_OK;
+}
+
+fz_status fz_h5s_append(fz_h5s_file *f, size_t n, const void *const *columns, fz_error *err) {
+  if (n == 0 || f->ncols == 0)
+    return FZ_OK;
+  const hsize_t start = (hsize_t)f->rows, count = n, total = (hsize_t)f->rows + n;
+  for (int c = 0; c < f->ncols; c++) {
+    hid_t ds = f->col_ds[c], fs = H5I_INVALID_HID, ms = H5I_INVALID_HID;
+    int ok = H5Dset_extent(ds, &total) >= 0 && (fs = H5Dget_space(ds)) >= 0 &&
+             H5Sselect_hyperslab(fs, H5S_SELECT_SET, &start, NULL, &count, NULL) >= 0 &&
+             (ms = H5Screate_simple(1, &count, NULL)) >= 0 &&
+             H5Dwrite(ds, f->cols[c].is_int ? H5T_NATIVE_INT : H5T_NATIVE_DOUBLE, ms, fs,
+                      H5P_DEFAULT, columns[c]) >= 0;
+    if (ms >= 0)
+      H5Sclose(ms);
+    if (fs >= 0)
+      H5Sclose(fs);
+    if (!ok)
+      return fz_error_set(err, FZ_EIO, "%s: cannot append to /fragments/%s (disk full?)",
+                          f->partial, f->cols[c].name);
+  }
+  f->rows += (long long)n;
+  return flush(f, err);
+}
+
+fz_status fz_h5s_checkpoint(fz_h5s_file *f, const void *state, fz_h5s_meta *meta, fz_error *err) {
+  const int slot = (int)((f->seq + 1) % 2);
+  meta->rows = f->rows;
+  if (H5Dwrite(f->state[slot], H5T_NATIVE_UCHAR, H5S_ALL, H5S_ALL, H5P_DEFAULT, state) < 0)
+    return fz_error_set(err, FZ_EIO, "%s: cannot write /checkpoint/state%d (disk full?)",
+                        f->partial, slot);
+  fz_status st = flush(f, err);
+  if (st != FZ_OK)
+    return st;
+  long long m[MARKER_WORDS] = {MARKER_MAGIC, f->seq + 1, slot,           meta->round,
+                               meta->next,   meta->rows, meta->sessions, 0};
+  m[7] = (long long)fnv1a(state, f->state_bytes);
+  m[MARKER_N] = (long long)fnv1a(m, MARKER_N * sizeof m[0]);
+  if (H5Dwrite(f->marker, H5T_NATIVE_LLONG, H5S_ALL, H5S_ALL, H5P_DEFAULT, m) < 0)
+    return fz_error_set(err, FZ_EIO, "%s: cannot write /checkpoint/marker", f->partial);
+  if ((st = flush(f, err)) != FZ_OK)
+    return st;
+  f->seq++;
+  return FZ_OK;
+}
+
+fz_status fz_h5s_finish(fz_h5s_file *f, fz_error *err) {
+  close_objects(f);
+  if (H5Ldelete(f->file, "checkpoint", H5P_DEFAULT) < 0 ||
+      H5Adelete_by_name(f->file, "/", "resume_config", H5P_DEFAULT) < 0 ||
+      H5Adelete_by_name(f->file, "/", "resume_settings", H5P_DEFAULT) < 0)
+    return fz_error_set(err, FZ_EIO, "%s: cannot remove the checkpoint", f->partial);
+  return FZ_OK;
+}
+
+fz_status fz_h5s_commit(fz_h5s_file *f, fz_error *err) {
+  close_objects(f);
+  herr_t rc = fz_h5_close_file(f->file);
+  f->file = H5I_INVALID_HID;
+  if (rc < 0)
+    return fz_error_set(err, FZ_EIO,
+                        "%s: error closing the HDF5 file (disk full?); the partial "
+                        "file is kept",
+                        f->partial);
+  /* the data on disk before the name: a crash after the rename must not leave a file that
+   * looks complete but is not */
+  int fd = open(f->partial, O_RDONLY);
+  if (fd < 0 || fsync(fd) != 0) {
+    int e = errno;
+    if (fd >= 0)
+      close(fd);
+    return fz_error_set(err, FZ_EIO, "%s: cannot sync the file: %s", f->partial, strerror(e));
+  }
+  close(fd);
+  if (rename(f->partial, f->path) != 0)
+    return fz_error_set(err, FZ_EIO, "%s: cannot rename %s over it: %s", f->path, f->partial,
+                        strerror(errno));
+  return FZ_OK;
+}

@@ -1,0 +1,371 @@
+/*
+ * test_resume.c -- a hazard run survives kill -9 (issue 5.1) and stays bounded in memory
+ * (issue 4.2d), as a user meets it: $FZ_PROG started with fork/exec, killed with SIGKILL
+ * at a random moment after some blocks are checkpointed, resumed with --resume, and the
+ * final file compared bit for bit with an uninterrupted run's (every dataset of /grids,
+ * /profiles, /metrics, /segments and the streamed /fragments).
+ *
+ * The scenario is the small weak-explosive cylinder of test_hazard_cli.c with point-mass
+ * aerodynamics (cheap flights) and blocks of 8 fragments, so a run has hundreds of blocks
+ * and lasts a second or so: long enough to be killed in its middle.
+ */
+#include <criterion/criterion.h>
+#include <criterion/logging.h>
+
+#include <hdf5.h>
+#include <hdf5_hl.h>
+
+#include <dirent.h>
+#include <fcntl.h>
+#include <math.h>
+#include <signal.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/resource.h>
+#include <sys/time.h>
+#include <sys/wait.h>
+#include <time.h>
+#include <unistd.h>
+
+static char tmpdir[256];
+
+static void make_tmpdir(void) {
+  snprintf(tmpdir, sizeof tmpdir, "/tmp/fz_resume_XXXXXX");
+  cr_assert_not_null(mkdtemp(tmpdir), "mkdtemp failed");
+  H5Eset_auto2(H5E_DEFAULT, NULL, NULL);
+  /* the tests peek at the marker of a run they have stopped (SIGSTOP), which holds its
+   * lock on the file */
+  setenv("HDF5_USE_FILE_LOCKING", "FALSE", 1);
+}
+
+static void remove_tmpdir(void) {
+  DIR *d = tmpdir[0] ? opendir(tmpdir) : NULL;
+  if (!d)
+    return;
+  struct dirent *e;
+  while ((e = readdir(d)) != NULL) {
+    char p[600];
+    if (strcmp(e->d_name, ".") == 0 || strcmp(e->d_name, "..") == 0)
+      continue;
+    snprintf(p, sizeof p, "%s/%s", tmpdir, e->d_name);
+    remove(p);
+  }
+  closedir(d);
+  rmdir(tmpdir);
+}
+
+TestSuite(resume, .init = make_tmpdir, .fini = remove_tmpdir, .timeout = 120);
+
+static const char *tmp(const char *name) {
+  static char bufs[8][512];
+  static int next = 0;
+  char *b = bufs[next++ % 8];
+  snprintf(b, 512, "%s/%s", tmpdir, name);
+  return b;
+}
+
+static const char base_cfg[] =
+    "munition = { burst = [0.0, 0.0, 1.0]; initiation = \"nose\"; };\n"
+    "explosive = { gurney = 300.0; detonation = 6900.0; density = 1630.0; mott_b = 3.7; };\n"
+    "segments = (\n"
+    "  { x0_mm = -50.0; x1_mm = 0.0; d_out_mm = [60.0, 60.0]; t_wall_mm = 5.0; },\n"
+    "  { x0_mm = 0.0; x1_mm = 50.0; d_out_mm = [60.0, 60.0]; t_wall_mm = 5.0; }\n"
+    ");\n"
+    "fragments = { m_min_g = 0.1; m_max_g = 50.0; strata = 4; omega_max_rev_s = 0.0; };\n"
+    "simulation = { samples = 1000; seed = 3; block = 8; aero = \"point-mass\"; };\n"
+    "zone = { half_extent = 60.0; cell = 2.0; dr = 2.0; n_r = 40; groups = 4; };\n";
+
+/* Write the scenario (plus extra groups); returns its path (static: never overwritten). */
+static const char *cfg(const char *name, const char *extra) {
+  static char paths[4][512];
+  static int next = 0;
+  char *p = paths[next++ % 4];
+  snprintf(p, 512, "%s", tmp(name));
+  FILE *f = fopen(p, "w");
+  cr_assert_not_null(f);
+  fputs(base_cfg, f);
+  fputs(extra, f);
+  cr_assert_eq(fclose(f), 0);
+  return p;
+}
+
+/* Start $FZ_PROG with argv (NULL-terminated) in the temporary directory; stderr to errfile. */
+static pid_t start(const char *errfile, const char *const *args) {
+  const char *prog = getenv("FZ_PROG");
+  cr_assert_not_null(prog, "FZ_PROG is not set (run the tests with make test)");
+  const char *argv[32];
+  int n = 0;
+  argv[n++] = prog;
+  for (const char *const *a = args; *a && n < 31; a++)
+    argv[n++] = *a;
+  argv[n] = NULL;
+  fflush(NULL);
+  pid_t pid = fork();
+  cr_assert(pid >= 0, "fork failed");
+  if (pid == 0) {
+    int fe = open(errfile, O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    int fo = open("/dev/null", O_WRONLY);
+    if (fe < 0 || fo < 0 || dup2(fo, 1) < 0 || dup2(fe, 2) < 0 || chdir(tmpdir) != 0)
+      _exit(127);
+    execv(prog, (char *const *)argv);
+    _exit(127);
+  }
+  return pid;
+}
+
+static double now_s(void) {
+  struct timespec t;
+  clock_gettime(CLOCK_MONOTONIC, &t);
+  return (double)t.tv_sec + 1e-9 * (double)t.tv_nsec;
+}
+
+static char *slurp(const char *path) {
+  FILE *f = fopen(path, "r");
+  if (!f)
+    return strdup("");
+  static char buf[16384];
+  size_t n = fread(buf, 1, sizeof buf - 1, f);
+  buf[n] = '\0';
+  fclose(f);
+  return strdup(buf);
+}
+
+/* Run to the end; returns the exit status, the stderr text in *err (malloc'd, may be NULL),
+ * and the child's peak RSS [kB] in *rss_kb (may be NULL). */
+static int run(const char *const *args, char **err, long *rss_kb) {
+  const char *ef = tmp(".stderr");
+  pid_t pid = start(ef, args);
+  int ws;
+  struct rusage ru;
+  cr_assert_eq(wait4(pid, &ws, 0, &ru), pid);
+  if (rss_kb)
+    *rss_kb = ru.ru_maxrss;
+  char *e = slurp(ef);
+  if (err)
+    *err = e;
+  else
+    free(e);
+  return WIFEXITED(ws) ? WEXITSTATUS(ws) : -1;
+}
+
+/* The checkpoint marker of a partial file: sequence number and fragments done (-1: none). */
+static void marker(const char *path, long long *seq, long long *next) {
+  *seq = *next = -1;
+  hid_t f = H5Fopen(path, H5F_ACC_RDONLY, H5P_DEFAULT);
+  if (f < 0)
+    return;
+  long long m[9];
+  if (H5LTread_dataset_long(f, "/checkpoint/marker", (long *)m) >= 0) {
+    *seq = m[1];
+    *next = m[4];
+  }
+  H5Fclose(f);
+}
+
+typedef struct {
+  hid_t other;
+  int n, differ;
+  char first[256];
+} cmp_ctx;
+
+/* Compare one dataset with the same path in ctx->other, bitwise. */
+static herr_t cmp_one(hid_t obj, const char *name, const H5O_info_t *info, void *user) {
+  cmp_ctx *c = user;
+  if (info->type != H5O_TYPE_DATASET)
+    return 0;
+  hid_t a = H5Dopen2(obj, name, H5P_DEFAULT), b = H5Dopen2(c->other, name, H5P_DEFAULT);
+  c->n++;
+  int same = a >= 0 && b >= 0;
+  if (same) {
+    hid_t ta = H5Dget_type(a), sa = H5Dget_space(a), sb = H5Dget_space(b);
+    const hssize_t na = H5Sget_simple_extent_npoints(sa), nb = H5Sget_simple_extent_npoints(sb);
+    if (H5Tget_class(ta) == H5T_STRING || na != nb) {
+      same = na == nb;
+    } else if (na > 0) {
+      hid_t mt = H5Tget_native_type(ta, H5T_DIR_ASCEND);
+      const size_t bytes = (size_t)na * H5Tget_size(mt);
+      char *ba = malloc(bytes), *bb = malloc(bytes);
+      same = ba && bb && H5Dread(a, mt, H5S_ALL, H5S_ALL, H5P_DEFAULT, ba) >= 0 &&
+             H5Dread(b, mt, H5S_ALL, H5S_ALL, H5P_DEFAULT, bb) >= 0 && memcmp(ba, bb, bytes) == 0;
+      H5Tclose(mt);
+      free(ba);
+      free(bb);
+    }
+    H5Sclose(sa);
+    H5Sclose(sb);
+    H5Tclose(ta);
+  }
+  if (!same && !c->differ++)
+    snprintf(c->first, sizeof c->first, "%s", name);
+  if (a >= 0)
+    H5Dclose(a);
+  if (b >= 0)
+    H5Dclose(b);
+  return 0;
+}
+
+/* Every dataset of the groups of a equals b's; returns the number compared. */
+static int expect_same_file(const char *a, const char *b) {
+  hid_t fa = H5Fopen(a, H5F_ACC_RDONLY, H5P_DEFAULT), fb = H5Fopen(b, H5F_ACC_RDONLY, H5P_DEFAULT);
+  cr_assert(fa >= 0 && fb >= 0, "cannot open %s or %s", a, b);
+  static const char *const groups[] = {"grids", "profiles", "metrics", "segments", "fragments"};
+  int n = 0;
+  for (size_t i = 0; i < sizeof groups / sizeof groups[0]; i++) {
+    if (H5Lexists(fa, groups[i], H5P_DEFAULT) <= 0)
+      continue;
+    hid_t ga = H5Gopen2(fa, groups[i], H5P_DEFAULT);
+    hid_t gb = H5Lexists(fb, groups[i], H5P_DEFAULT) > 0 ? H5Gopen2(fb, groups[i], H5P_DEFAULT)
+                                                         : H5I_INVALID_HID;
+    cr_assert(gb >= 0, "%s has no /%s", b, groups[i]);
+    cmp_ctx ctx = {.other = gb};
+    cr_assert(H5Ovisit(ga, H5_INDEX_NAME, H5_ITER_INC, cmp_one, &ctx) >= 0);
+    cr_expect_eq(ctx.differ, 0, "%d datasets of /%s differ, first %s", ctx.differ, groups[i],
+                 ctx.first);
+    n += ctx.n;
+    H5Gclose(ga);
+    H5Gclose(gb);
+  }
+  H5Fclose(fa);
+  H5Fclose(fb);
+  return n;
+}
+
+/* ------------------------------------------------------------------ */
+/* Tests                                                               */
+/* ------------------------------------------------------------------ */
+
+Test(resume, a_run_killed_at_a_random_block_resumes_to_the_uninterrupted_file) {
+  const char *c = cfg("k.cfg", "");
+  const char *ref[] = {"hazard", c, "-o", "ref.h5", "--fragments", "--samples", "400", NULL};
+  const double t0 = now_s();
+  char *e = NULL;
+  cr_assert_eq(run(ref, &e, NULL), 0, "%s", e);
+  free(e);
+  const double t_run = now_s() - t0;
+  srand((unsigned)(time(NULL) ^ getpid()));
+  long long seq = -1, next = -1;
+  double at = 0;
+  /* kill at a random moment in the middle of the run; a run that had no checkpoint yet, or
+   * finished, is tried again */
+  for (int attempt = 0; attempt < 6 && !(seq > 0 && next < 800); attempt++) {
+    remove(tmp("k.h5"));
+    remove(tmp("k.h5.partial"));
+    at = t_run * (0.3 + 0.4 * rand() / (double)RAND_MAX);
+    const char *args[] = {"hazard", c, "-o", "k.h5", "--fragments", "--samples", "400", NULL};
+    pid_t pid = start(tmp(".stderr"), args);
+    const struct timespec d = {(time_t)at, (long)((at - floor(at)) * 1e9)};
+    nanosleep(&d, NULL);
+    kill(pid, SIGKILL);
+    int ws;
+    waitpid(pid, &ws, 0);
+    cr_assert(access(tmp("k.h5"), F_OK) != 0 || !WIFSIGNALED(ws),
+              "a killed run left a file under the final name");
+    marker(tmp("k.h5.partial"), &seq, &next);
+  }
+  cr_assert(seq > 0 && next < 800, "no kill landed mid-run (checkpoint %lld, %lld flights)", seq,
+            next);
+  cr_log_info("killed after %.3f s of %.3f s: checkpoint %lld holds %lld of 800 flights", at, t_run,
+              seq, next);
+  /* another thread count may resume: it changes nothing in the results */
+  const char *res[] = {"hazard", c,          "-o",        "k.h5", "--fragments", "--samples",
+                       "400",    "--resume", "--threads", "1",    NULL};
+  cr_assert_eq(run(res, &e, NULL), 0, "%s", e);
+  cr_expect(strstr(e, "resuming") != NULL, "%s", e);
+  free(e);
+  cr_expect(access(tmp("k.h5.partial"), F_OK) != 0, "the partial file is gone");
+  cr_expect(expect_same_file(tmp("ref.h5"), tmp("k.h5")) > 60, "too few datasets compared");
+  hid_t f = H5Fopen(tmp("k.h5"), H5F_ACC_RDONLY, H5P_DEFAULT);
+  long long sessions = 0;
+  H5LTget_attribute_long_long(f, "/", "sessions", &sessions);
+  cr_expect_eq(sessions, 2);
+  cr_expect(H5Lexists(f, "checkpoint", H5P_DEFAULT) <= 0, "the final file has no /checkpoint");
+  H5Fclose(f);
+}
+
+Test(resume, a_partial_file_of_another_config_is_refused_with_exit_2) {
+  const char *c = cfg("a.cfg", "");
+  const char *args[] = {"hazard", c, "-o", "a.h5", NULL};
+  pid_t pid = start(tmp(".stderr"), args);
+  long long seq = -1, next = -1;
+  for (int i = 0; i < 400 && seq <= 0; i++) { /* let it write a checkpoint, then kill it */
+    usleep(5000);
+    if (i % 10 == 9) {
+      kill(pid, SIGSTOP);
+      marker(tmp("a.h5.partial"), &seq, &next);
+      kill(pid, SIGCONT);
+    }
+  }
+  kill(pid, SIGKILL);
+  waitpid(pid, NULL, 0);
+  cr_assert(access(tmp("a.h5.partial"), F_OK) == 0, "no partial file");
+  const char *other = cfg("b.cfg", "solver = { t_max = 100.0; };\n");
+  const char *res[] = {"hazard", other, "-o", "a.h5", "--resume", NULL};
+  char *e = NULL;
+  cr_expect_eq(run(res, &e, NULL), 2, "%s", e);
+  cr_expect(strstr(e, "another config text") != NULL && strstr(e, "a.h5.partial") != NULL, "%s", e);
+  free(e);
+  const char *res2[] = {"hazard", c, "-o", "a.h5", "--resume", "--seed", "4", NULL};
+  cr_expect_eq(run(res2, &e, NULL), 2, "%s", e);
+  cr_expect(strstr(e, "other settings") != NULL && strstr(e, "seed=4") != NULL, "%s", e);
+  free(e);
+  cr_expect(access(tmp("a.h5.partial"), F_OK) == 0, "a refused resume keeps the partial file");
+  cr_expect(access(tmp("a.h5"), F_OK) != 0);
+}
+
+Test(resume, without_resume_a_stale_partial_file_is_replaced) {
+  FILE *f = fopen(tmp("s.h5.partial"), "w");
+  fputs("stale", f);
+  fclose(f);
+  const char *c = cfg("s.cfg", "");
+  const char *args[] = {"hazard", c, "-o", "s.h5", "--samples", "40", NULL};
+  char *e = NULL;
+  cr_assert_eq(run(args, &e, NULL), 0, "%s", e);
+  free(e);
+  cr_expect(access(tmp("s.h5.partial"), F_OK) != 0);
+  cr_expect(access(tmp("s.h5"), F_OK) == 0);
+}
+
+Test(resume, resume_without_a_partial_file_starts_afresh) {
+  const char *c = cfg("n.cfg", "");
+  const char *args[] = {"hazard", c, "-o", "n.h5", "--samples", "40", "--resume", NULL};
+  char *e = NULL;
+  cr_assert_eq(run(args, &e, NULL), 0, "%s", e);
+  cr_expect(strstr(e, "starting afresh") != NULL, "%s", e);
+  free(e);
+  const char *ref[] = {"hazard", c, "-o", "n1.h5", "--samples", "40", NULL};
+  cr_assert_eq(run(ref, NULL, NULL), 0);
+  expect_same_file(tmp("n1.h5"), tmp("n.h5"));
+}
+
+/* Issue 4.2d: /fragments goes to the file block by block, so the peak memory of a run with
+ * 16 times the flights is the same to within the allocator's noise (the fixed part is the
+ * program, HDF5, the zone and one block). */
+Test(resume, peak_memory_does_not_grow_with_the_number_of_flights) {
+#if defined(__SANITIZE_ADDRESS__)
+  /* AddressSanitizer keeps freed blocks in quarantine (up to 256 MB): RSS tells nothing */
+  cr_skip_test("peak memory is not measurable under AddressSanitizer");
+#endif
+  const char *c = cfg("m.cfg", "");
+  long small = 0, large = 0;
+  const char *a[] = {
+      "hazard", c, "-o", "m1.h5", "--fragments", "--samples", "100", "--set", "simulation.block=64",
+      NULL};
+  const char *b[] = {"hazard",
+                     c,
+                     "-o",
+                     "m2.h5",
+                     "--fragments",
+                     "--samples",
+                     "1600",
+                     "--set",
+                     "simulation.block=64",
+                     NULL};
+  cr_assert_eq(run(a, NULL, &small), 0);
+  cr_assert_eq(run(b, NULL, &large), 0);
+  cr_log_info("peak RSS: %ld kB at 200 flights, %ld kB at 3200 flights", small, large);
+  /* 3000 more rows kept in memory would be 3000 x 23 columns x 8 bytes = 550 kB; allow 10 %
+   * plus 1 MB of HDF5 chunk cache and allocator noise */
+  cr_expect(large <= small * 1.1 + 1024, "peak RSS %ld kB at 16x the flights, %ld kB before", large,
+            small);
+}
