@@ -1219,6 +1219,14 @@ static fz_status build_scenario(const fz_config *c, scenario *sc, fz_error *err)
   if ((st = fz_config_build_atmosphere(c, &fa->atm, err)) != FZ_OK ||
       (st = fz_config_build_flight_opts(c, &fa->flight, err)) != FZ_OK)
     return st;
+  /* A hazard study needs the statistics of many tumbling (chaotic) flights, not each flight to
+   * 1e-6: with rtol 1e-3 and atol_q 1e-4 the 155 mm metrics stay within 0.25 standard errors of
+   * a tight reference (rtol 1e-10, 16 x 32 rule, same seed) at 17 times the speed (README,
+   * "Accuracy against speed"). The trajectory command keeps the library's tighter defaults. */
+  if (!fz_config_has(c, "solver.rtol"))
+    fa->flight.rtol = FZ_HAZARD_RTOL;
+  if (!fz_config_has(c, "solver.atol_q"))
+    fa->flight.atol_q = FZ_HAZARD_ATOL_Q;
   fa->target_stderr = get_real(c, "simulation.target_stderr", 0.0);
   fa->rounds = get_int(c, "simulation.rounds", fa->target_stderr > 0 ? 100 : 1);
   fa->max_flights = get_int(c, "simulation.max_flights", 0);
