@@ -22,6 +22,7 @@ static int cmp_double(const void *pa, const void *pb) {
 /* Run the program with argv; its stdout goes to out (a file), returns the exit status and the
  * child's peak RSS in KiB. */
 static int run(char *const argv[], const char *out, long *maxrss_kib) {
+  fflush(stdout); /* or the child inherits (and prints again) what is buffered */
   pid_t pid = fork();
   if (pid < 0)
     return -1;
