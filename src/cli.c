@@ -5,6 +5,8 @@
 #include <stdarg.h>
 #include <stdlib.h>
 #include <string.h>
+#include <errno.h>
+#include <unistd.h>
 
 int fz_cli_exit_code(fz_status st) {
   return st == FZ_OK ? FZ_EXIT_OK : st == FZ_EINPUT ? FZ_EXIT_USAGE : FZ_EXIT_RUNTIME;
@@ -23,6 +25,21 @@ int fz_cli_usage_error(const char *cmd, const char *fmt, ...) {
   va_end(ap);
   fprintf(stderr, " (see 'fragzone %s --help')\n", cmd);
   return FZ_EXIT_USAGE;
+}
+
+int fz_cli_check_out_dir(const char *cmd, const char *opt, const char *path) {
+  char d[4096];
+  snprintf(d, sizeof d, "%s", path);
+  char *slash = strrchr(d, '/');
+  if (slash)
+    slash[slash == d ? 1 : 0] = '\0';
+  else
+    snprintf(d, sizeof d, ".");
+  if (access(d, W_OK | X_OK) == 0)
+    return -1;
+  fprintf(stderr, "fragzone %s: %s %s: cannot write in the directory '%s': %s\n", cmd, opt, path, d,
+          strerror(errno));
+  return FZ_EXIT_RUNTIME;
 }
 
 int fz_cli_parse_num(const char *s, double *out) {

@@ -24,6 +24,11 @@ int fz_cli_usage_error(const char *cmd, const char *fmt, ...)
 #endif
     ;
 
+/** An output file's directory must exist and be writable: checked before a possibly long run.
+ *  Returns -1 when it is, else prints "fragzone CMD: OPT PATH: cannot write in the directory
+ *  ..." and returns FZ_EXIT_RUNTIME (an unwritable path is a runtime failure, exit 1). */
+int fz_cli_check_out_dir(const char *cmd, const char *opt, const char *path);
+
 /** Parse exactly n comma-separated finite numbers. Returns 0 on success. */
 int fz_cli_parse_vec(const char *s, double *out, int n);
 /** Parse one finite number. Returns 0 on success. */

@@ -129,21 +129,12 @@ static int parse_args(const char *cmd, const char *help, int argc, char **argv, 
     return fz_cli_usage_error(cmd, "-o and --csv name the same file '%s'", a->h5);
   if ((a->h5 && !*a->h5) || (a->csv && !*a->csv))
     return fz_cli_usage_error(cmd, "an output file name is empty");
-  /* a wrong output directory is bad usage, found before a possibly long run, not after it */
+  /* an unwritable output directory is found before a possibly long run, not after it */
   const char *outs[2] = {a->h5, a->csv};
   for (int k = 0; k < 2; k++) {
-    if (!outs[k])
-      continue;
-    char d[4096];
-    snprintf(d, sizeof d, "%s", outs[k]);
-    char *slash = strrchr(d, '/');
-    if (slash)
-      slash[slash == d ? 1 : 0] = '\0';
-    else
-      snprintf(d, sizeof d, ".");
-    if (access(d, W_OK | X_OK) != 0)
-      return fz_cli_usage_error(cmd, "%s %s: the directory '%s' does not exist or is not writable",
-                                k ? "--csv" : "-o", outs[k], d);
+    int rc;
+    if (outs[k] && (rc = fz_cli_check_out_dir(cmd, k ? "--csv" : "-o", outs[k])) >= 0)
+      return rc;
   }
   return -1;
 }

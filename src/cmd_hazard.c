@@ -653,20 +653,6 @@ static int add_flag_override(hazard_args *a, const char *opt, const char *path, 
   return -1;
 }
 
-static int check_out_dir(const char *cmd, const char *path) {
-  char d[4096];
-  snprintf(d, sizeof d, "%s", path);
-  char *slash = strrchr(d, '/');
-  if (slash)
-    slash[slash == d ? 1 : 0] = '\0';
-  else
-    snprintf(d, sizeof d, ".");
-  if (access(d, W_OK | X_OK) != 0)
-    return fz_cli_usage_error(cmd, "-o %s: the directory '%s' does not exist or is not writable",
-                              path, d);
-  return -1;
-}
-
 /* Returns -1 to continue, or an exit status. */
 static int parse_hazard_args(int argc, char **argv, hazard_args *a) {
   memset(a, 0, sizeof *a);
@@ -768,8 +754,8 @@ static int parse_hazard_args(int argc, char **argv, hazard_args *a) {
   if (budget &&
       (rc = add_flag_override(a, "--max-flights", "simulation.max_flights", budget, 1)) >= 0)
     return rc;
-  /* a wrong output directory is bad usage, found before a possibly long run */
-  return check_out_dir("hazard", a->h5);
+  /* an unwritable output directory is found before a possibly long run */
+  return fz_cli_check_out_dir("hazard", "-o", a->h5);
 }
 
 /* ------------------------------------------------------------------ */

@@ -192,6 +192,19 @@ static void expect_bad(run_result r, const char *const *needles) {
 /* Bad input: exit 2, a message naming file, line and key, no output    */
 /* ------------------------------------------------------------------ */
 
+/* An output directory that does not exist is a runtime failure (issue 5: exit 1), found before
+ * the flight: a message naming the option and the directory, and nothing written. */
+Test(cli, missing_output_directory_exits_1_before_flying) {
+  write_file(tmp("vac.cfg"), vacuum_cfg);
+  run_result r = run("trajectory", "vac.cfg", "-o", "nodir/out.h5", NULL);
+  cr_assert_eq(r.status, 1, "exit status %d; stderr: %s", r.status, r.err);
+  cr_assert_not_null(strstr(r.err, "-o nodir/out.h5: cannot write in the directory 'nodir'"), "%s",
+                     r.err);
+  cr_assert_eq(r.out[0], '\0');
+  assert_no_output();
+  run_free(&r);
+}
+
 Test(cli, missing_config_file_exits_2_naming_the_file) {
   const char *needles[] = {"nonexistent.cfg", "cannot read", NULL};
   expect_bad(run("trajectory", "nonexistent.cfg", "-o", "out.h5", "--csv", "out.csv", NULL),
