@@ -42,8 +42,9 @@ static void metric(const char *json, const char *key, double *v, double *se) {
   *se = atof(q + 6);
 }
 
-Test(accuracy, default_solver_metrics_agree_with_tight_settings_within_standard_error,
-     .timeout = 300) {
+/* No .timeout: Criterion 2.4's timeout machinery leaks 48 bytes that LeakSanitizer reports at
+ * the end of a full `make test SAN=1`; the runs cannot hang (every flight ends by t_max). */
+Test(accuracy, default_solver_metrics_agree_with_tight_settings_within_standard_error) {
   char *def = run_json("");
   char *tight = run_json("--set solver.rtol=1e-10 --set solver.atol_q=1e-13 --set "
                          "solver.atol_r=1e-8 --set solver.atol_v=1e-8 --set solver.atol_w=1e-8 "
