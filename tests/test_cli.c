@@ -9,6 +9,8 @@
  */
 #include <criterion/criterion.h>
 
+#include "fz_test.h"
+
 #include <hdf5.h>
 #include <hdf5_hl.h>
 
@@ -29,128 +31,26 @@
 static char tmpdir[256];
 
 static void make_tmpdir(void) {
-  snprintf(tmpdir, sizeof tmpdir, "/tmp/fz_cli_XXXXXX");
-  cr_assert_not_null(mkdtemp(tmpdir), "mkdtemp failed");
+  fzt_make_tmpdir(tmpdir, sizeof tmpdir, "/tmp/fz_cli_XXXXXX");
 }
 
-/* The directory is flat (configs and outputs), so one level of removal is enough. */
 static void remove_tmpdir(void) {
-  DIR *d = tmpdir[0] ? opendir(tmpdir) : NULL;
-  if (!d)
-    return;
-  struct dirent *e;
-  while ((e = readdir(d)) != NULL) {
-    char p[600];
-    if (strcmp(e->d_name, ".") == 0 || strcmp(e->d_name, "..") == 0)
-      continue;
-    snprintf(p, sizeof p, "%s/%s", tmpdir, e->d_name);
-    remove(p);
-  }
-  closedir(d);
-  rmdir(tmpdir);
+  fzt_remove_flat_dir(tmpdir);
 }
 
 TestSuite(cli, .init = make_tmpdir, .fini = remove_tmpdir);
 
 /* Path of name inside the test's temporary directory (static rotating buffers). */
 static const char *tmp(const char *name) {
-  static char bufs[8][512];
-  static int next = 0;
-  char *b = bufs[next++ % 8];
-  snprintf(b, 512, "%s/%s", tmpdir, name);
-  return b;
-}
-
-static void write_file(const char *path, const char *text) {
-  FILE *f = fopen(path, "w");
-  cr_assert_not_null(f, "cannot write %s", path);
-  fputs(text, f);
-  cr_assert_eq(fclose(f), 0);
-}
-
-static char *read_file(const char *path) {
-  FILE *f = fopen(path, "r");
-  if (!f)
-    return NULL;
-  size_t cap = 4096, n = 0;
-  char *s = malloc(cap);
-  cr_assert_not_null(s);
-  size_t k;
-  while ((k = fread(s + n, 1, cap - n - 1, f)) > 0) {
-    n += k;
-    if (n + 1 >= cap) {
-      cap *= 2;
-      s = realloc(s, cap);
-      cr_assert_not_null(s);
-    }
-  }
-  s[n] = '\0';
-  fclose(f);
-  return s;
+  return fzt_path(tmpdir, name);
 }
 
 static int exists(const char *path) {
   return access(path, F_OK) == 0;
 }
 
-typedef struct {
-  int status; /* exit status, or -1 if killed by a signal */
-  char *out, *err;
-} run_result;
-
 /* Run $FZ_PROG with the NULL-terminated arguments; stdout and stderr captured. */
-static run_result run(const char *arg0, ...) {
-  const char *prog = getenv("FZ_PROG");
-  cr_assert_not_null(prog, "FZ_PROG is not set (run the tests with make test)");
-  const char *argv[64];
-  int n = 0;
-  argv[n++] = prog;
-  va_list ap;
-  va_start(ap, arg0);
-  for (const char *a = arg0; a && n < 63; a = va_arg(ap, const char *))
-    argv[n++] = a;
-  va_end(ap);
-  argv[n] = NULL;
-  char out_path[600], err_path[600];
-  snprintf(out_path, sizeof out_path, "%s/.stdout", tmpdir);
-  snprintf(err_path, sizeof err_path, "%s/.stderr", tmpdir);
-  fflush(NULL);
-  pid_t pid = fork();
-  cr_assert(pid >= 0, "fork failed");
-  if (pid == 0) {
-    int fo = open(out_path, O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    int fe = open(err_path, O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    if (fo < 0 || fe < 0 || dup2(fo, 1) < 0 || dup2(fe, 2) < 0 || chdir(tmpdir) != 0)
-      _exit(127);
-    execv(prog, (char *const *)argv);
-    _exit(127);
-  }
-  int ws;
-  cr_assert_eq(waitpid(pid, &ws, 0), pid);
-  run_result r = {.status = WIFEXITED(ws) ? WEXITSTATUS(ws) : -1,
-                  .out = read_file(out_path),
-                  .err = read_file(err_path)};
-  cr_assert_not_null(r.out);
-  cr_assert_not_null(r.err);
-  remove(out_path);
-  remove(err_path);
-  return r;
-}
-
-static void run_free(run_result *r) {
-  free(r->out);
-  free(r->err);
-}
-
-/* The number after "key": in a JSON text (NAN if absent). */
-static double json_number(const char *json, const char *key) {
-  char pat[128];
-  snprintf(pat, sizeof pat, "\"%s\": ", key);
-  const char *p = strstr(json, pat);
-  if (!p)
-    return NAN;
-  return strtod(p + strlen(pat), NULL);
-}
+#define run(...) fzt_run(tmpdir, __VA_ARGS__)
 
 /* Nothing at all written in the directory besides the configs: no output and no temporary. */
 static void assert_no_output(void) {

@@ -7,32 +7,8 @@
 #include <string.h>
 
 #include "fragzone.h"
+#include "fz_test.h"
 #include <cvode/cvode.h> /* CVODE's return flags */
-
-typedef struct {
-  fz_body body;
-  fz_aero *aero;
-  fz_atmosphere atm;
-  fz_flight_problem p;
-  fz_flight_opts o;
-  fz_solver *s;
-} rig;
-
-typedef struct {
-  int n, cap;
-  fz_sample *s;
-} trace;
-
-static int collect(void *user, const fz_sample *s) {
-  trace *tr = user;
-  if (tr->n == tr->cap) {
-    tr->cap = tr->cap ? 2 * tr->cap : 1024;
-    tr->s = realloc(tr->s, (size_t)tr->cap * sizeof *tr->s);
-    cr_assert_not_null(tr->s);
-  }
-  tr->s[tr->n++] = *s;
-  return 0;
-}
 
 static const double deg = M_PI / 180.0;
 

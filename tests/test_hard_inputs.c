@@ -16,6 +16,8 @@
  */
 #include <criterion/criterion.h>
 
+#include "fz_test.h"
+
 #include <hdf5.h>
 #include <hdf5_hl.h>
 
@@ -77,11 +79,7 @@ TestSuite(atomic_outputs, .init = setup, .fini = teardown);
 TestSuite(hard_inputs, .init = setup, .fini = teardown);
 
 static const char *out(const char *name) {
-  static char bufs[8][512];
-  static int next = 0;
-  char *b = bufs[next++ % 8];
-  snprintf(b, 512, "%s/%s", outdir, name);
-  return b;
+  return fzt_path(outdir, name);
 }
 
 static const char *config(const char *name) {
@@ -92,33 +90,6 @@ static const char *config(const char *name) {
   char *b = bufs[next++ % 4];
   snprintf(b, 512, "%s/configs/%s", root, name);
   return b;
-}
-
-static char *read_file(const char *path) {
-  FILE *f = fopen(path, "r");
-  if (!f)
-    return NULL;
-  size_t cap = 4096, n = 0, k;
-  char *s = malloc(cap);
-  cr_assert_not_null(s);
-  while ((k = fread(s + n, 1, cap - n - 1, f)) > 0) {
-    n += k;
-    if (n + 1 >= cap) {
-      cap *= 2;
-      s = realloc(s, cap);
-      cr_assert_not_null(s);
-    }
-  }
-  s[n] = '\0';
-  fclose(f);
-  return s;
-}
-
-static void write_file(const char *path, const char *text) {
-  FILE *f = fopen(path, "w");
-  cr_assert_not_null(f, "cannot write %s", path);
-  fputs(text, f);
-  cr_assert_eq(fclose(f), 0);
 }
 
 static long file_size(const char *path) {
@@ -140,11 +111,6 @@ static void outdir_listing(char *buf, size_t n) {
   }
   closedir(d);
 }
-
-typedef struct {
-  int status; /**< exit status, or -signal when killed */
-  char *out, *err;
-} run_result;
 
 /* Run $FZ_PROG argv[0..] (NULL-terminated) in outdir; fsize > 0 sets RLIMIT_FSIZE (bytes) for
  * the child. A run longer than RUN_TIMEOUT_S is killed and fails the test. */
@@ -204,11 +170,6 @@ static run_result run_v(long fsize, const char *const *args) {
 
 #define run(...) run_v(0, (const char *const[]){__VA_ARGS__, NULL})
 #define run_limited(fsize, ...) run_v(fsize, (const char *const[]){__VA_ARGS__, NULL})
-
-static void run_free(run_result *r) {
-  free(r->out);
-  free(r->err);
-}
 
 /* ------------------------------------------------------------------ */
 /* The NaN and Inf scanner                                             */
@@ -410,14 +371,6 @@ static void expect_json_finite(const char *json) {
   }
 }
 
-/* The number after "key": in the JSON text (NAN if absent). */
-static double json_num(const char *json, const char *key) {
-  char pat[96];
-  snprintf(pat, sizeof pat, "\"%s\": ", key);
-  const char *p = strstr(json, pat);
-  return p ? strtod(p + strlen(pat), NULL) : NAN;
-}
-
 /* ------------------------------------------------------------------ */
 /* Atomic outputs                                                      */
 /* ------------------------------------------------------------------ */
@@ -549,29 +502,29 @@ static char *fly_v(const char *name, const char *const *sets) {
 Test(hard_inputs, sphere_flies_and_lands) {
   /* a = b = c: the attitude is undefined by the shape, the aero must not divide by a - b */
   char *j = fly("sphere.h5", "fragment.semi_axes_mm=[6.0, 6.0, 6.0]");
-  cr_expect_gt(json_num(j, "range"), 100.0);
+  cr_expect_gt(json_number(j, "range"), 100.0);
   free(j);
 }
 
 Test(hard_inputs, very_flat_fragment_flies_and_lands) {
   char *j = fly("flat.h5", "fragment.semi_axes_mm=[10.0, 6.0, 0.1]"); /* c = a / 100 */
-  cr_expect_gt(json_num(j, "range"), 10.0);
+  cr_expect_gt(json_number(j, "range"), 10.0);
   free(j);
 }
 
 Test(hard_inputs, zero_initial_speed_falls_from_its_height) {
   /* dropped from 0.2 m: t = sqrt(2 h / g) = 0.202 s, within 2 % (drag at 2 m/s is nothing) */
   char *j = fly("zero.h5", "launch.speed=0");
-  cr_expect_float_eq(json_num(j, "time"), sqrt(2 * 0.2 / 9.80352), 0.02 * 0.202, "%s", j);
-  cr_expect_lt(json_num(j, "range"), 0.01);
+  cr_expect_float_eq(json_number(j, "time"), sqrt(2 * 0.2 / 9.80352), 0.02 * 0.202, "%s", j);
+  cr_expect_lt(json_number(j, "range"), 0.01);
   free(j);
 }
 
 Test(hard_inputs, vertical_launch_comes_back_near_the_start) {
   char *j = fly("vertical.h5", "launch.elevation_deg=90");
-  cr_expect_gt(json_num(j, "apex"), 100.0);
+  cr_expect_gt(json_number(j, "apex"), 100.0);
   /* only the tumbling fragment's lift moves it sideways: metres, not the 400 m of 15 deg */
-  cr_expect_lt(json_num(j, "range"), 50.0, "%s", j);
+  cr_expect_lt(json_number(j, "range"), 50.0, "%s", j);
   free(j);
 }
 
@@ -586,7 +539,7 @@ Test(hard_inputs, start_below_the_ground_is_refused_naming_the_setting) {
 
 Test(hard_inputs, spin_of_3650_rev_s_flies_and_lands) {
   char *j = fly("spin.h5", "launch.omega_rev_s=[3650.0, 3650.0, 3650.0]");
-  cr_expect_gt(json_num(j, "range"), 100.0);
+  cr_expect_gt(json_number(j, "range"), 100.0);
   free(j);
 }
 
@@ -594,7 +547,7 @@ Test(hard_inputs, wind_of_30_m_s_carries_the_fragment_downwind) {
   /* blowing toward +y for the 6.6 s flight: tens of metres of drift (y = -2 m without wind) */
   char *j = fly("wind.h5", "environment.wind=\"constant\"", "environment.wind_speed=30",
                 "environment.wind_to_deg=90");
-  cr_expect_gt(json_num(j, "y"), 20.0, "%s", j);
+  cr_expect_gt(json_number(j, "y"), 20.0, "%s", j);
   free(j);
 }
 

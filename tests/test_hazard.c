@@ -11,6 +11,7 @@
 #include <criterion/criterion.h>
 
 #include "fz_hazard.h"
+#include "fz_test.h"
 
 #include <math.h>
 #include <stdio.h>
@@ -28,36 +29,7 @@ typedef struct {
 /* A 60 mm x 100 mm steel cylinder, axis along +x, 1 m up, weak explosive. */
 static void scen_default(scen *s, long samples) {
   memset(s, 0, sizeof *s);
-  fz_munition_default(&s->m);
-  s->m.burst[2] = 1.0;
-  snprintf(s->m.explosive.name, sizeof s->m.explosive.name, "weak");
-  s->m.explosive.gurney = 300;
-  s->m.explosive.detonation = 6900;
-  s->m.explosive.density = 1630;
-  s->m.explosive.mott_b = 3.7;
-  fz_segment_default(&s->seg[0]);
-  s->seg[0].x0 = -0.05;
-  s->seg[0].x1 = 0.05;
-  s->seg[0].d_out0 = s->seg[0].d_out1 = 0.06;
-  s->seg[0].t_wall = 0.005;
-  s->m.segments = s->seg;
-  s->m.n_segments = 1;
-  fz_frag_opts_default(&s->fo);
-  s->fo.samples = samples;
-  s->fo.strata = 4;
-  s->fo.m_min = 1e-4;
-  s->fo.m_max = 0.05;
-  s->fo.omega_max = 0;
-  fz_zone_opts_default(&s->zo);
-  s->zo.centre[0] = s->m.burst[0];
-  s->zo.centre[1] = s->m.burst[1];
-  s->zo.half_extent = 100;
-  s->zo.cell = 2;
-  s->zo.dr = 2;
-  s->zo.n_r = 60;
-  s->zo.groups = 4;
-  fz_farm_opts_default(&s->farm);
-  s->farm.samples = samples;
+  fzt_weak_cylinder(&s->m, s->seg, &s->fo, &s->zo, &s->farm, samples);
   s->farm.block = 16; /* several blocks, so block boundaries are exercised */
 }
 

@@ -12,6 +12,8 @@
 #include <criterion/criterion.h>
 #include <criterion/logging.h>
 
+#include "fz_test.h"
+
 #include <hdf5.h>
 #include <hdf5_hl.h>
 
@@ -31,8 +33,7 @@
 static char tmpdir[256];
 
 static void make_tmpdir(void) {
-  snprintf(tmpdir, sizeof tmpdir, "/tmp/fz_resume_XXXXXX");
-  cr_assert_not_null(mkdtemp(tmpdir), "mkdtemp failed");
+  fzt_make_tmpdir(tmpdir, sizeof tmpdir, "/tmp/fz_resume_XXXXXX");
   H5Eset_auto2(H5E_DEFAULT, NULL, NULL);
   /* the tests peek at the marker of a run they have stopped (SIGSTOP), which holds its
    * lock on the file */
@@ -40,29 +41,13 @@ static void make_tmpdir(void) {
 }
 
 static void remove_tmpdir(void) {
-  DIR *d = tmpdir[0] ? opendir(tmpdir) : NULL;
-  if (!d)
-    return;
-  struct dirent *e;
-  while ((e = readdir(d)) != NULL) {
-    char p[600];
-    if (strcmp(e->d_name, ".") == 0 || strcmp(e->d_name, "..") == 0)
-      continue;
-    snprintf(p, sizeof p, "%s/%s", tmpdir, e->d_name);
-    remove(p);
-  }
-  closedir(d);
-  rmdir(tmpdir);
+  fzt_remove_flat_dir(tmpdir);
 }
 
 TestSuite(resume, .init = make_tmpdir, .fini = remove_tmpdir, .timeout = 120);
 
 static const char *tmp(const char *name) {
-  static char bufs[8][512];
-  static int next = 0;
-  char *b = bufs[next++ % 8];
-  snprintf(b, 512, "%s/%s", tmpdir, name);
-  return b;
+  return fzt_path(tmpdir, name);
 }
 
 static const char base_cfg[] =

@@ -1,0 +1,231 @@
+/*
+ * fz_test.h -- helpers shared by the test files (one Criterion binary: every function here is
+ * static inline, so each test file has its own copy and unused ones raise no warning).
+ *
+ *   temporary directories   fzt_make_tmpdir, fzt_remove_flat_dir, fzt_path
+ *   files                   write_file, read_file
+ *   running $FZ_PROG        run_result, fzt_run, run_free
+ *   JSON                    json_number
+ *   fixtures                fzt_weak_cylinder (hazard farm), rig, trace, collect (flights)
+ */
+#ifndef FZ_TEST_H
+#define FZ_TEST_H
+
+#include <criterion/criterion.h>
+
+#include "fz_hazard.h"
+
+#include <dirent.h>
+#include <fcntl.h>
+#include <math.h>
+#include <stdarg.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+/* ------------------------------------------------------------------ */
+/* Temporary directories                                               */
+/* ------------------------------------------------------------------ */
+
+/* Create a fresh directory from the mkdtemp template tmpl (ending in XXXXXX) into dir. */
+static inline void fzt_make_tmpdir(char *dir, size_t size, const char *tmpl) {
+  snprintf(dir, size, "%s", tmpl);
+  cr_assert_not_null(mkdtemp(dir), "mkdtemp failed");
+}
+
+/* Remove dir and the files in it (it is flat: configs and outputs, so one level is enough);
+ * nothing when dir is "" or does not exist. */
+static inline void fzt_remove_flat_dir(const char *dir) {
+  DIR *d = dir[0] ? opendir(dir) : NULL;
+  if (!d)
+    return;
+  struct dirent *e;
+  while ((e = readdir(d)) != NULL) {
+    char p[600];
+    if (strcmp(e->d_name, ".") == 0 || strcmp(e->d_name, "..") == 0)
+      continue;
+    snprintf(p, sizeof p, "%s/%s", dir, e->d_name);
+    remove(p);
+  }
+  closedir(d);
+  rmdir(dir);
+}
+
+/* Path of name inside dir (static rotating buffers: eight may be in use at once). */
+static inline const char *fzt_path(const char *dir, const char *name) {
+  static char bufs[8][512];
+  static int next = 0;
+  char *b = bufs[next++ % 8];
+  snprintf(b, 512, "%s/%s", dir, name);
+  return b;
+}
+
+/* ------------------------------------------------------------------ */
+/* Files                                                               */
+/* ------------------------------------------------------------------ */
+
+static inline void write_file(const char *path, const char *text) {
+  FILE *f = fopen(path, "w");
+  cr_assert_not_null(f, "cannot write %s", path);
+  fputs(text, f);
+  cr_assert_eq(fclose(f), 0);
+}
+
+/* The whole file (malloc'd), or NULL when it cannot be opened. */
+static inline char *read_file(const char *path) {
+  FILE *f = fopen(path, "r");
+  if (!f)
+    return NULL;
+  size_t cap = 4096, n = 0, k;
+  char *s = malloc(cap);
+  cr_assert_not_null(s);
+  while ((k = fread(s + n, 1, cap - n - 1, f)) > 0) {
+    n += k;
+    if (n + 1 >= cap) {
+      cap *= 2;
+      s = realloc(s, cap);
+      cr_assert_not_null(s);
+    }
+  }
+  s[n] = '\0';
+  fclose(f);
+  return s;
+}
+
+/* ------------------------------------------------------------------ */
+/* Running $FZ_PROG                                                    */
+/* ------------------------------------------------------------------ */
+
+typedef struct {
+  int status; /* exit status; negative when killed by a signal (fzt_run: -1) */
+  char *out, *err;
+} run_result;
+
+/* Run $FZ_PROG with the NULL-terminated arguments in dir; stdout and stderr captured (through
+ * dir/.stdout and dir/.stderr, removed afterwards). */
+static inline run_result fzt_run(const char *dir, const char *arg0, ...) {
+  const char *prog = getenv("FZ_PROG");
+  cr_assert_not_null(prog, "FZ_PROG is not set (run the tests with make test)");
+  const char *argv[64];
+  int n = 0;
+  argv[n++] = prog;
+  va_list ap;
+  va_start(ap, arg0);
+  for (const char *a = arg0; a && n < 63; a = va_arg(ap, const char *))
+    argv[n++] = a;
+  va_end(ap);
+  argv[n] = NULL;
+  char out_path[600], err_path[600];
+  snprintf(out_path, sizeof out_path, "%s/.stdout", dir);
+  snprintf(err_path, sizeof err_path, "%s/.stderr", dir);
+  fflush(NULL);
+  pid_t pid = fork();
+  cr_assert(pid >= 0, "fork failed");
+  if (pid == 0) {
+    int fo = open(out_path, O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    int fe = open(err_path, O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    if (fo < 0 || fe < 0 || dup2(fo, 1) < 0 || dup2(fe, 2) < 0 || chdir(dir) != 0)
+      _exit(127);
+    execv(prog, (char *const *)argv);
+    _exit(127);
+  }
+  int ws;
+  cr_assert_eq(waitpid(pid, &ws, 0), pid);
+  run_result r = {.status = WIFEXITED(ws) ? WEXITSTATUS(ws) : -1,
+                  .out = read_file(out_path),
+                  .err = read_file(err_path)};
+  cr_assert_not_null(r.out);
+  cr_assert_not_null(r.err);
+  remove(out_path);
+  remove(err_path);
+  return r;
+}
+
+static inline void run_free(run_result *r) {
+  free(r->out);
+  free(r->err);
+}
+
+/* ------------------------------------------------------------------ */
+/* JSON                                                                */
+/* ------------------------------------------------------------------ */
+
+/* The number after "key": in a JSON text (NAN if absent). */
+static inline double json_number(const char *json, const char *key) {
+  char pat[128];
+  snprintf(pat, sizeof pat, "\"%s\": ", key);
+  const char *p = strstr(json, pat);
+  return p ? strtod(p + strlen(pat), NULL) : NAN;
+}
+
+/* ------------------------------------------------------------------ */
+/* Fixtures                                                            */
+/* ------------------------------------------------------------------ */
+
+/* The hazard farm's scenario: a 60 mm x 100 mm steel cylinder, axis along +x, 1 m up, weak
+ * explosive (V0 near 150 m/s), no spin, in seg[0]; samples fragments per segment. The caller
+ * has zeroed the structures and sets the farm's block (and aerodynamics) itself. */
+static inline void fzt_weak_cylinder(fz_munition *m, fz_segment *seg, fz_frag_opts *fo,
+                                     fz_zone_opts *zo, fz_farm_opts *farm, long samples) {
+  fz_munition_default(m);
+  m->burst[2] = 1.0;
+  snprintf(m->explosive.name, sizeof m->explosive.name, "weak");
+  m->explosive.gurney = 300;
+  m->explosive.detonation = 6900;
+  m->explosive.density = 1630;
+  m->explosive.mott_b = 3.7;
+  fz_segment_default(&seg[0]);
+  seg[0].x0 = -0.05;
+  seg[0].x1 = 0.05;
+  seg[0].d_out0 = seg[0].d_out1 = 0.06;
+  seg[0].t_wall = 0.005;
+  m->segments = seg;
+  m->n_segments = 1;
+  fz_frag_opts_default(fo);
+  fo->samples = samples;
+  fo->strata = 4;
+  fo->m_min = 1e-4;
+  fo->m_max = 0.05;
+  fo->omega_max = 0;
+  fz_zone_opts_default(zo);
+  zo->centre[0] = m->burst[0];
+  zo->centre[1] = m->burst[1];
+  zo->half_extent = 100;
+  zo->cell = 2;
+  zo->dr = 2;
+  zo->n_r = 60;
+  zo->groups = 4;
+  fz_farm_opts_default(farm);
+  farm->samples = samples;
+}
+
+/* A flight's pieces: body, aerodynamics, atmosphere, problem, options and solver. */
+typedef struct {
+  fz_body body;
+  fz_aero *aero;
+  fz_atmosphere atm;
+  fz_flight_problem p;
+  fz_flight_opts o;
+  fz_solver *s;
+} rig;
+
+/* The samples of a flight, as collect (an fz_fly sample callback) keeps them. */
+typedef struct {
+  int n, cap;
+  fz_sample *s;
+} trace;
+
+static inline int collect(void *user, const fz_sample *s) {
+  trace *tr = user;
+  if (tr->n == tr->cap) {
+    tr->cap = tr->cap ? 2 * tr->cap : 1024;
+    tr->s = realloc(tr->s, (size_t)tr->cap * sizeof *tr->s);
+    cr_assert_not_null(tr->s);
+  }
+  tr->s[tr->n++] = *s;
+  return 0;
+}
+
+#endif /* FZ_TEST_H */
