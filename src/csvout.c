@@ -1,5 +1,6 @@
 /* csvout.c -- atomic CSV files. */
 #include "csvout.h"
+#include "h5out.h"
 
 #include <errno.h>
 #include <fcntl.h>
@@ -54,19 +55,7 @@ fz_status fz_csv_publish(fz_csv_file *c, fz_error *err) {
                         strerror(e));
   }
   c->tmp[0] = '\0';
-  /* and the new directory entry; some file systems refuse fsync on a directory: ignored */
-  char d[4096];
-  snprintf(d, sizeof d, "%s", c->path);
-  char *slash = strrchr(d, '/');
-  if (slash)
-    slash[slash == d ? 1 : 0] = '\0';
-  else
-    snprintf(d, sizeof d, ".");
-  int fd = open(d, O_RDONLY | O_DIRECTORY);
-  if (fd >= 0) {
-    (void)fsync(fd);
-    close(fd);
-  }
+  fz_sync_dir(c->path);
   return FZ_OK;
 }
 

@@ -145,7 +145,7 @@ fz_status fz_h5_create(fz_h5_file *f, const char *path, fz_error *err) {
 
 /* Make the rename durable: the directory entry reaches the disk too. Failures are ignored (some
  * file systems refuse fsync on a directory); the file itself was synced before the rename. */
-static void sync_dir(const char *path) {
+void fz_sync_dir(const char *path) {
   char d[4096];
   snprintf(d, sizeof d, "%s", path);
   char *slash = strrchr(d, '/');
@@ -198,7 +198,7 @@ fz_status fz_h5_publish(fz_h5_file *f, fz_error *err) {
                         strerror(e));
   }
   f->tmp[0] = '\0';
-  sync_dir(f->path);
+  fz_sync_dir(f->path);
   return FZ_OK;
 }
 

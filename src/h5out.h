@@ -27,6 +27,9 @@ typedef struct {
   char tmp[4200];  /**< temporary name */
 } fz_h5_file;
 
+/** After renaming a finished file to path: fsync its directory so the new name is durable too
+ *  (failures ignored: some file systems refuse fsync on a directory). Shared by every writer. */
+void fz_sync_dir(const char *path);
 /** Take over HDF5's exit handler (HDF5 1.10 crashes at exit after a failed H5Fclose,
  * HDFGroup/hdf5#2257): the library is shut down at exit only if no fz_h5_close_file failed.
  * Effective only before the first HDF5 call; fz_h5_create calls it. */

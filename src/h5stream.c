@@ -450,5 +450,6 @@ fz_status fz_h5s_commit(fz_h5s_file *f, fz_error *err) {
   if (rename(f->partial, f->path) != 0)
     return fz_error_set(err, FZ_EIO, "%s: cannot rename %s over it: %s", f->path, f->partial,
                         strerror(errno));
+  fz_sync_dir(f->path);
   return FZ_OK;
 }
