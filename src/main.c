@@ -15,6 +15,8 @@ static const char usage[] =
     "  trajectory CONFIG   one fragment's 6DOF flight: time series and impact summary\n"
     "  sweep CONFIG        the same fragment over a list of values of one setting\n"
     "  aero                aerodynamic force and moment for one state, as JSON\n"
+    "  hazard CONFIG       Monte Carlo danger zone of a whole munition (HDF5 grids, metrics)\n"
+    "  report ZONE.h5      the metrics of a finished hazard run, with standard errors\n"
     "\n"
     "'fragzone COMMAND --help' explains each. Config keys: docs/config.md.\n"
     "Exit status: 0 success, 2 bad usage or input, 1 runtime failure.\n";

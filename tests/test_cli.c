@@ -218,10 +218,8 @@ Test(cli, unknown_command_exits_2_naming_it) {
 /* ------------------------------------------------------------------ */
 
 Test(cli, help_and_version_exit_0) {
-  const char *cmds[][2] = {{"--help", NULL},
-                           {"trajectory", "--help"},
-                           {"sweep", "--help"},
-                           {"aero", "--help"},
+  const char *cmds[][2] = {{"--help", NULL},   {"trajectory", "--help"}, {"sweep", "--help"},
+                           {"aero", "--help"}, {"hazard", "--help"},     {"report", "--help"},
                            {"--version", NULL}};
   for (size_t i = 0; i < sizeof cmds / sizeof cmds[0]; i++) {
     run_result r = run(cmds[i][0], cmds[i][1], NULL);
@@ -229,6 +227,12 @@ Test(cli, help_and_version_exit_0) {
     cr_assert(strlen(r.out) > 0);
     run_free(&r);
   }
+  /* the overview names every command */
+  run_result r = run("--help", NULL);
+  const char *names[] = {"trajectory", "sweep", "aero", "hazard", "report"};
+  for (int k = 0; k < 5; k++)
+    cr_expect_not_null(strstr(r.out, names[k]), "fragzone --help lacks %s", names[k]);
+  run_free(&r);
 }
 
 /* ------------------------------------------------------------------ */
