@@ -212,6 +212,11 @@ fz_aero *fz_aero_create(const fz_aero_model *model, const fz_body *body, fz_erro
 void fz_aero_free(fz_aero *aero);
 /** The quadrature actually used (after the automatic choice). */
 void fz_aero_rule(const fz_aero *aero, int *n_mu, int *n_lambda);
+/** 0 when the force depends on neither the attitude nor the spin (the point-mass preset on the
+ *  mean presented area), 1 otherwise. fz_fly then holds the attitude and the body rates at their
+ *  initial values instead of integrating them: they do not enter that 3DOF model, and resolving
+ *  a 50 rev/s spin that nothing damps would set the step size of a translation-only flight. */
+int fz_aero_uses_attitude(const fz_aero *aero);
 
 /**
  * Force and moment on the body (body frame) for relative air velocity V

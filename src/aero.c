@@ -406,6 +406,10 @@ void fz_aero_free(fz_aero *aero) {
   free(aero);
 }
 
+int fz_aero_uses_attitude(const fz_aero *aero) {
+  return !(aero->model.preset == FZ_AERO_POINT_MASS && !aero->model.pm_current_area);
+}
+
 void fz_aero_rule(const fz_aero *aero, int *n_mu, int *n_lambda) {
   const int pm = aero->model.preset == FZ_AERO_POINT_MASS;
   if (n_mu != NULL)

@@ -205,6 +205,16 @@ void fz_flight_rhs(const fz_flight_problem *p, const fz_flight_opts *o, const do
   }
   dy[IV + 2] -= o->g0;
 
+  if (!fz_aero_uses_attitude(p->aero)) {
+    /* 3DOF point mass on the mean area: the attitude and the spin do not enter the force, so
+     * they are held (fz_aero_uses_attitude); the rotation angle still grows at |omega|. */
+    for (int i = 0; i < 4; i++)
+      dy[IQ + i] = 0.0;
+    for (int i = 0; i < 3; i++)
+      dy[IW + i] = 0.0;
+    dy[IA] = fz_v3_norm(w);
+    return;
+  }
   /* q' = (1/2) q (x) (0, omega) on the state q itself (not qu): the product then conserves |q|
    * exactly and only the stabiliser (FZ_QSTAB above) acts on the norm. */
   const double wq[4] = {0.0, w[0], w[1], w[2]};

@@ -371,6 +371,30 @@ Test(flight, beta_is_unwrapped_and_continuous) {
  * density: m dv/dt = -(1/2) rho Cd A v^2 gives v = V0 exp(-x / L), L = 2 m / (rho Cd A).
  * Checked at rings (root-located) and at every dense sample. rtol 1e-10 makes the
  * integration error ~1e-9, so 1e-6 is the brief's bound with margin. */
+/* The point mass on the mean area does not depend on the attitude (fz_aero_uses_attitude = 0):
+ * the attitude and spin are held, so a 3650 rev/s spin neither changes the path nor costs steps. */
+Test(flight, point_mass_holds_attitude_and_spin_costs_no_steps) {
+  rig r;
+  rig_init(&r, FZ_AERO_POINT_MASS);
+  cr_assert_eq(fz_aero_uses_attitude(r.p.aero), 0);
+  const fz_state still = {{0, 0, 1.0}, {600.0, 0, 200.0}, {1, 0, 0, 0}, {0.0, 0.0, 0.0}};
+  fz_state spin = still;
+  spin.w[0] = spin.w[1] = spin.w[2] = 2 * M_PI * 3650.0;
+  fz_flight_result a, b;
+  fz_error err;
+  cr_assert_eq(fz_fly(r.s, &r.p, &still, &r.o, NULL, NULL, &a, &err), FZ_OK, "%s", err.msg);
+  cr_assert_eq(fz_fly(r.s, &r.p, &spin, &r.o, NULL, NULL, &b, &err), FZ_OK, "%s", err.msg);
+  /* The same translation ODE: the paths agree to the solver's tolerance (rtol 1e-6 default). */
+  cr_expect(relerr(b.range, a.range) <= 1e-5, "range %.10g vs %.10g", b.range, a.range);
+  cr_expect(b.steps <= a.steps + a.steps / 10, "steps %ld with spin, %ld without", b.steps,
+            a.steps);
+  for (int i = 0; i < 4; i++)
+    cr_expect_eq(b.final.q[i], spin.q[i], "attitude held");
+  cr_expect(relerr(b.revolutions, 3650.0 * sqrt(3.0) * b.t) <= 1e-6, "revolutions %g",
+            b.revolutions);
+  rig_free(&r);
+}
+
 Test(flight, point_mass_speed_decays_exponentially_with_distance) {
   rig r;
   trace tr = {0};
