@@ -242,40 +242,38 @@ static fz_status describe(hid_t loc, const char *name, const char *units, const 
   return FZ_OK;
 }
 
-fz_status fz_h5_vec(hid_t loc, const char *name, const double *data, size_t n, const char *units,
-                    const char *description, fz_error *err) {
-  hsize_t dims[1] = {n};
+/* One n-dimensional dataset of a native type, then its units and description. */
+static fz_status make_dataset(hid_t loc, const char *name, int rank, const hsize_t *dims,
+                              hid_t type, const void *data, const char *units,
+                              const char *description, fz_error *err) {
   errno = 0;
-  if (H5LTmake_dataset_double(loc, name, 1, dims, data) < 0)
+  if (H5LTmake_dataset(loc, name, rank, dims, type, data) < 0)
     return h5_fail(err, loc, "dataset", name, NULL);
   return describe(loc, name, units, description, err);
+}
+
+fz_status fz_h5_vec(hid_t loc, const char *name, const double *data, size_t n, const char *units,
+                    const char *description, fz_error *err) {
+  const hsize_t dims[1] = {n};
+  return make_dataset(loc, name, 1, dims, H5T_NATIVE_DOUBLE, data, units, description, err);
 }
 
 fz_status fz_h5_matrix(hid_t loc, const char *name, const double *data, size_t rows, size_t cols,
                        const char *units, const char *description, fz_error *err) {
-  hsize_t dims[2] = {rows, cols};
-  errno = 0;
-  if (H5LTmake_dataset_double(loc, name, 2, dims, data) < 0)
-    return h5_fail(err, loc, "dataset", name, NULL);
-  return describe(loc, name, units, description, err);
+  const hsize_t dims[2] = {rows, cols};
+  return make_dataset(loc, name, 2, dims, H5T_NATIVE_DOUBLE, data, units, description, err);
 }
 
 fz_status fz_h5_ivec(hid_t loc, const char *name, const int *data, size_t n, const char *units,
                      const char *description, fz_error *err) {
-  hsize_t dims[1] = {n};
-  errno = 0;
-  if (H5LTmake_dataset_int(loc, name, 1, dims, data) < 0)
-    return h5_fail(err, loc, "dataset", name, NULL);
-  return describe(loc, name, units, description, err);
+  const hsize_t dims[1] = {n};
+  return make_dataset(loc, name, 1, dims, H5T_NATIVE_INT, data, units, description, err);
 }
 
 fz_status fz_h5_imatrix(hid_t loc, const char *name, const int *data, size_t rows, size_t cols,
                         const char *units, const char *description, fz_error *err) {
-  hsize_t dims[2] = {rows, cols};
-  errno = 0;
-  if (H5LTmake_dataset_int(loc, name, 2, dims, data) < 0)
-    return h5_fail(err, loc, "dataset", name, NULL);
-  return describe(loc, name, units, description, err);
+  const hsize_t dims[2] = {rows, cols};
+  return make_dataset(loc, name, 2, dims, H5T_NATIVE_INT, data, units, description, err);
 }
 
 fz_status fz_h5_scalar(hid_t loc, const char *name, double value, const char *units,
