@@ -288,6 +288,10 @@ typedef struct {
    *  point below the burst, so that rings are the danger zone's cylinders). */
   int ring_origin_set;
   double ring_origin[2]; /**< x, y of the ring centre when ring_origin_set [m] */
+  /** Apex and minimum speed: 1 (default) = located inside the steps on CVODE's interpolant;
+   *  0 = the largest height and smallest speed at step ends only (a lower and an upper bound),
+   *  which saves one CVodeGetDky per step (the hazard farm, which uses neither). */
+  int extrema;
 } fz_flight_opts;
 
 void fz_flight_opts_default(fz_flight_opts *o);

@@ -114,8 +114,8 @@ void fz_atmosphere_wind(const fz_atmosphere *atm, double z, double w[3]) {
   }
   case FZ_WIND_NONE:
   default:
-    s = 0.0;
-    break;
+    w[0] = w[1] = w[2] = 0.0; /* calm: no direction to evaluate (called at every RHS) */
+    return;
   }
   const double d = atm->wind_to_deg * (M_PI / 180.0);
   w[0] = s * cos(d);

@@ -23,6 +23,7 @@
  * CVodeReInit (MODEL.md sec. 6: one per thread).
  */
 #include "fragzone.h"
+#include "nvec.h"
 #include "vec.h"
 
 #include <cvode/cvode.h>
@@ -81,7 +82,8 @@ struct fz_solver {
   const fz_flight_opts *o;
   double x0, y0;              /* centre of the rings (the start point unless ring_origin_set) */
   double xs, ys;              /* start point, for the range */
-  double ring2[FZ_MAX_RINGS]; /* squared ring radii */
+  double ring2[FZ_MAX_RINGS]; /* squared ring radii, ascending */
+  int ring_of[FZ_MAX_RINGS];  /* ring2[j] is the square of o->rings[ring_of[j]] */
   int rootdir[1];             /* ground: -1 */
   char cvmsg[320];            /* last CVODE error message (routed, never printed) */
 };
@@ -104,6 +106,7 @@ void fz_flight_opts_default(fz_flight_opts *o) {
   o->max_order = 12;
   o->dt_out = 0.0;
   o->n_rings = 0;
+  o->extrema = 1;
 }
 
 static fz_status check_positive(const char *name, double x, const char *unit, fz_error *err) {
@@ -142,6 +145,10 @@ fz_status fz_flight_opts_check(const fz_flight_opts *o, fz_error *err) {
   if (!(isfinite(o->dt_out) && o->dt_out >= 0.0))
     return fz_error_set(err, FZ_EINPUT, "flight option dt_out = %g must be >= 0 and finite [s]",
                         o->dt_out);
+  if (o->extrema != 0 && o->extrema != 1)
+    return fz_error_set(err, FZ_EINPUT,
+                        "flight option extrema = %d must be 0 (step ends) or 1 (interpolated)",
+                        o->extrema);
   if (o->n_rings < 0 || o->n_rings > FZ_MAX_RINGS)
     return fz_error_set(err, FZ_EINPUT, "flight option n_rings = %d must be 0 to %d", o->n_rings,
                         FZ_MAX_RINGS);
@@ -303,10 +310,10 @@ fz_solver *fz_solver_create(fz_error *err) {
   }
   if (SUNContext_Create(NULL, &s->ctx) != 0)
     goto fail;
-  s->y = N_VNew_Serial(NEQ, s->ctx);
+  s->y = fz_nvec_new(NEQ, s->ctx); /* CVODE and the solver clone theirs from y */
   s->atol = N_VNew_Serial(NEQ, s->ctx);
-  s->dky = N_VNew_Serial(NEQ, s->ctx);
-  s->dky1 = N_VNew_Serial(NEQ, s->ctx);
+  s->dky = fz_nvec_new(NEQ, s->ctx);
+  s->dky1 = fz_nvec_new(NEQ, s->ctx);
   if (!s->y || !s->atol || !s->dky || !s->dky1)
     goto fail;
   N_VConst(0.0, s->y);
@@ -530,7 +537,7 @@ static int scan_extrema(flight *f, double ta, double tb, const double *yb) {
     res->apex = yb[IR + 2];
   if (sb < res->vmin)
     res->vmin = sb;
-  if (!(tb > ta))
+  if (!(tb > ta) || !f->o->extrema)
     return CV_SUCCESS;
   int flag;
   if (!f->have_g) { /* first step: g(0) on its polynomial */
@@ -565,6 +572,22 @@ static int scan_extrema(flight *f, double ta, double tb, const double *yb) {
   return CV_SUCCESS;
 }
 
+/* The squared ring radii in ascending order, so that a step looks only at the rings between
+ * its two distances (insertion sort: the hazard rings come sorted, and there are at most
+ * FZ_MAX_RINGS). Equal radii keep their order. */
+static void sort_rings(fz_solver *s, const fz_flight_opts *o) {
+  for (int k = 0; k < o->n_rings; k++) {
+    const double r2 = o->rings[k] * o->rings[k];
+    int j = k;
+    for (; j > 0 && s->ring2[j - 1] > r2; j--) {
+      s->ring2[j] = s->ring2[j - 1];
+      s->ring_of[j] = s->ring_of[j - 1];
+    }
+    s->ring2[j] = r2;
+    s->ring_of[j] = k;
+  }
+}
+
 /* First crossings of the ring radii in (ta, tb] (MODEL.md sec. 6): ring k is crossed outward
  * where g_k = d^2 - R_k^2 goes from < 0 to >= 0 between the segment's ends (the condition
  * CVODE's root finding applies with direction +1), located on the step's interpolant by
@@ -578,10 +601,19 @@ static int scan_rings(flight *f, double ta, double tb, const double *yb) {
   f->g_ring_a = d2b;
   if (!(d2b > d2a) || !(tb > ta))
     return CV_SUCCESS; /* moving inward (or no progress): no outward crossing ends here */
-  for (int k = 0; k < o->n_rings; k++) {
-    fz_ring *rg = &f->res->rings[k];
-    const double r2 = s->ring2[k];
-    if (rg->crossed || !(d2a < r2 && d2b >= r2))
+  /* the rings with d2a < R^2 <= d2b: from the first R^2 > d2a (bisection) upwards */
+  int lo_k = 0, hi_k = o->n_rings;
+  while (lo_k < hi_k) {
+    const int mid = (lo_k + hi_k) / 2;
+    if (s->ring2[mid] > d2a)
+      hi_k = mid;
+    else
+      lo_k = mid + 1;
+  }
+  for (int j = lo_k; j < o->n_rings && s->ring2[j] <= d2b; j++) {
+    fz_ring *rg = &f->res->rings[s->ring_of[j]];
+    const double r2 = s->ring2[j];
+    if (rg->crossed)
       continue;
     double lo = ta, hi = tb, glo = d2a - r2, ghi = d2b - r2;
     double t = lo + (hi - lo) * (-glo) / (ghi - glo); /* regula falsi start */
@@ -730,8 +762,7 @@ fz_status fz_fly(fz_solver *s, const fz_flight_problem *p, const fz_state *s0,
   s->x0 = o->ring_origin_set ? o->ring_origin[0] : s0->r[0];
   s->y0 = o->ring_origin_set ? o->ring_origin[1] : s0->r[1];
   s->cvmsg[0] = '\0';
-  for (int k = 0; k < o->n_rings; k++)
-    s->ring2[k] = o->rings[k] * o->rings[k];
+  sort_rings(s, o);
 
   flight f;
   memset(&f, 0, sizeof f);

@@ -242,6 +242,7 @@ static fz_farm *farm_new(const fz_sampler *smp, const fz_munition *m, const fz_f
     f->fo = *fo;
   f->fl = o->flight;
   f->fl.dt_out = 0;
+  f->fl.extrema = 0; /* the zone uses neither apex nor minimum speed */
   fz_zone_flight_rings(zo, &f->fl);
   f->fl.ring_origin_set = 1; /* rings about the burst point, not each fragment's start */
   f->fl.ring_origin[0] = zo->centre[0];

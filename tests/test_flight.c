@@ -146,6 +146,27 @@ Test(flight, vacuum_minimum_speed_is_horizontal_speed) {
   rig_free(&r);
 }
 
+/* extrema = 0 (the hazard farm) reads apex and minimum speed at step ends only: a lower bound
+ * of the apex and an upper bound of the minimum speed. With fewer than 200 steps over the
+ * parabola no step ends within 1e-9 of the apex, so both bounds are strict (while extrema = 1
+ * meets the closed forms to 1e-8, the tests above). 1e-12: rounding of the closed form. */
+Test(flight, extrema_off_reads_apex_and_vmin_at_step_ends) {
+  rig r;
+  parabola k;
+  fz_flight_result on, off;
+  fly_vacuum(&r, &k, &on, NULL);
+  r.o.extrema = 0;
+  fz_error err;
+  const fz_state s0 = {{0.0, 0.0, k.z0}, {k.vx, 0.0, k.vz}, {1.0, 0.0, 0.0, 0.0}, {0, 0, 0}};
+  cr_assert_eq(fz_fly(r.s, &r.p, &s0, &r.o, NULL, NULL, &off, &err), FZ_OK, "%s", err.msg);
+  cr_expect(off.apex <= par_apex(&k) * (1 + 1e-12) && off.apex < on.apex - 1e-9,
+            "step-end apex %.15g, interpolated %.15g", off.apex, on.apex);
+  cr_expect(off.vmin >= k.vx * (1 - 1e-12) && off.vmin > on.vmin + 1e-9,
+            "step-end vmin %.15g, interpolated %.15g", off.vmin, on.vmin);
+  cr_expect(relerr(off.range, on.range) <= 1e-12, "range does not depend on extrema");
+  rig_free(&r);
+}
+
 /* Impact angle and speed at the end, from the parabola: tan = v_z(T) / v_x. */
 Test(flight, vacuum_impact_angle_and_speed_are_analytic) {
   rig r;
@@ -545,6 +566,16 @@ static fz_status fly_bad(rig *r, const fz_state *s0, fz_error *err) {
 }
 
 static const fz_state good_start = {{0, 0, 1.0}, {100, 0, 10}, {1, 0, 0, 0}, {0, 0, 0}};
+
+Test(flight, extrema_other_than_0_or_1_is_input_error) {
+  rig r;
+  fz_error err;
+  rig_init(&r, FZ_AERO_NEWTONIAN);
+  r.o.extrema = 2;
+  cr_assert_eq(fly_bad(&r, &good_start, &err), FZ_EINPUT);
+  cr_assert(strstr(err.msg, "extrema") != NULL, "message: %s", err.msg);
+  rig_free(&r);
+}
 
 Test(flight, negative_tmax_is_input_error) {
   rig r;
