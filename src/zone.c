@@ -189,17 +189,43 @@ fz_status fz_zone_record_from_flight(const fz_zone_opts *zo, const fz_fragment *
   return FZ_OK;
 }
 
+/* The accumulator arrays that make up the zone's state, in checkpoint order (the resume format
+ * of OUT.partial depends on it): X(field, length in doubles), the lengths in terms of nc (cells),
+ * np (polar cells), G (jackknife groups) and nr (rings). One list serves allocation, freeing
+ * and the state's save and load. */
+#define ZONE_STATE_ARRAYS(X)                                                                       \
+  X(c_w, nc)                                                                                       \
+  X(c_w2, nc)                                                                                      \
+  X(c_wh, nc)                                                                                      \
+  X(c_wh2, nc)                                                                                     \
+  X(c_we, nc)                                                                                      \
+  X(c_emax, nc)                                                                                    \
+  X(p_w, np)                                                                                       \
+  X(p_w2, np)                                                                                      \
+  X(p_wh, np)                                                                                      \
+  X(p_wh2, np)                                                                                     \
+  X(t_w, np)                                                                                       \
+  X(t_w2, np)                                                                                      \
+  X(t_wh, np)                                                                                      \
+  X(t_wh2, np)                                                                                     \
+  X(g_pwh, (G * np))                                                                               \
+  X(g_twh, (G * np))                                                                               \
+  X(g_pw, (G * nr))                                                                                \
+  X(g_tw, (G * nr))                                                                                \
+  X(g_weight, G)                                                                                   \
+  X(g_hist, (G * HIST_N))                                                                          \
+  X(hist, (size_t)HIST_N)
+
 void fz_zone_free(fz_zone *z) {
   if (!z)
     return;
-  double *arrs[] = {z->c_w,      z->c_w2,     z->c_wh,     z->c_wh2,     z->c_we,      z->c_emax,
-                    z->p_w,      z->p_w2,     z->p_wh,     z->p_wh2,     z->t_w,       z->t_w2,
-                    z->t_wh,     z->t_wh2,    z->g_pwh,    z->g_twh,     z->g_pw,      z->g_tw,
-                    z->g_weight, z->g_hist,   z->hist,     z->x_edges,   z->y_edges,   z->d_all,
-                    z->d_haz,    z->d_all_se, z->d_haz_se, z->ke_mean,   z->r_edges,   z->phi_edges,
-                    z->rc,       z->pd_all,   z->pd_haz,   z->pd_all_se, z->pd_haz_se, z->q_all,
-                    z->q_haz,    z->p_hit,    z->ws,       z->rep_pwh,   z->rep_twh,   z->rep_hist,
-                    z->theta};
+#define FREE_STATE(f, n) free(z->f);
+  ZONE_STATE_ARRAYS(FREE_STATE)
+#undef FREE_STATE
+  double *arrs[] = {z->x_edges,   z->y_edges,   z->d_all,     z->d_haz, z->d_all_se, z->d_haz_se,
+                    z->ke_mean,   z->r_edges,   z->phi_edges, z->rc,    z->pd_all,   z->pd_haz,
+                    z->pd_all_se, z->pd_haz_se, z->q_all,     z->q_haz, z->p_hit,    z->ws,
+                    z->rep_pwh,   z->rep_twh,   z->rep_hist,  z->theta};
   for (size_t i = 0; i < sizeof arrs / sizeof arrs[0]; i++)
     free(arrs[i]);
   for (int i = 0; i < 10; i++)
@@ -228,28 +254,10 @@ fz_zone *fz_zone_create(const fz_zone_opts *o, fz_error *err) {
   const size_t G = (size_t)z->G, nr = (size_t)z->nr;
   int ok = 1;
 #define ALLOC(p, n) ok = ok && ((p) = calloc((n), sizeof *(p))) != NULL
-  ALLOC(z->c_w, nc);
-  ALLOC(z->c_w2, nc);
-  ALLOC(z->c_wh, nc);
-  ALLOC(z->c_wh2, nc);
-  ALLOC(z->c_we, nc);
-  ALLOC(z->c_emax, nc);
+#define ALLOC_STATE(f, n) ALLOC(z->f, n);
+  ZONE_STATE_ARRAYS(ALLOC_STATE)
+#undef ALLOC_STATE
   ALLOC(z->c_n, nc);
-  ALLOC(z->p_w, np);
-  ALLOC(z->p_w2, np);
-  ALLOC(z->p_wh, np);
-  ALLOC(z->p_wh2, np);
-  ALLOC(z->t_w, np);
-  ALLOC(z->t_w2, np);
-  ALLOC(z->t_wh, np);
-  ALLOC(z->t_wh2, np);
-  ALLOC(z->g_pwh, G * np);
-  ALLOC(z->g_twh, G * np);
-  ALLOC(z->g_pw, G * nr);
-  ALLOC(z->g_tw, G * nr);
-  ALLOC(z->g_weight, G);
-  ALLOC(z->g_hist, G * HIST_N);
-  ALLOC(z->hist, HIST_N);
   ALLOC(z->x_edges, (size_t)z->nx + 1);
   ALLOC(z->y_edges, (size_t)z->ny + 1);
   ALLOC(z->d_all, nc);
@@ -721,28 +729,8 @@ static int state_arrays(const fz_zone *z, state_array a[24]) {
   const size_t nc = (size_t)z->nx * z->ny, np = (size_t)z->nr * z->nphi, G = (size_t)z->G,
                nr = (size_t)z->nr;
   int k = 0;
-#define ARR(ptr, len) a[k++] = (state_array){(ptr), (len)}
-  ARR(z->c_w, nc);
-  ARR(z->c_w2, nc);
-  ARR(z->c_wh, nc);
-  ARR(z->c_wh2, nc);
-  ARR(z->c_we, nc);
-  ARR(z->c_emax, nc);
-  ARR(z->p_w, np);
-  ARR(z->p_w2, np);
-  ARR(z->p_wh, np);
-  ARR(z->p_wh2, np);
-  ARR(z->t_w, np);
-  ARR(z->t_w2, np);
-  ARR(z->t_wh, np);
-  ARR(z->t_wh2, np);
-  ARR(z->g_pwh, G * np);
-  ARR(z->g_twh, G * np);
-  ARR(z->g_pw, G * nr);
-  ARR(z->g_tw, G * nr);
-  ARR(z->g_weight, G);
-  ARR(z->g_hist, G * HIST_N);
-  ARR(z->hist, (size_t)HIST_N);
+#define ARR(f, len) a[k++] = (state_array){z->f, (len)};
+  ZONE_STATE_ARRAYS(ARR)
 #undef ARR
   return k;
 }
