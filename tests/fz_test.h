@@ -7,6 +7,7 @@
  *   running $FZ_PROG        run_result, fzt_run, run_free
  *   JSON                    json_number
  *   fixtures                fzt_weak_cylinder (hazard farm), rig, trace, collect (flights)
+ *   zone files              fzt_expect_same_h5 (bitwise comparison of two outputs)
  */
 #ifndef FZ_TEST_H
 #define FZ_TEST_H
@@ -14,6 +15,8 @@
 #include <criterion/criterion.h>
 
 #include "fz_hazard.h"
+
+#include <hdf5.h>
 
 #include <dirent.h>
 #include <fcntl.h>
@@ -226,6 +229,81 @@ static inline int collect(void *user, const fz_sample *s) {
   }
   tr->s[tr->n++] = *s;
   return 0;
+}
+
+/* ------------------------------------------------------------------ */
+/* Zone files                                                          */
+/* ------------------------------------------------------------------ */
+
+typedef struct {
+  hid_t other;
+  int n, differ;
+  char first[256];
+} fzt_h5cmp;
+
+/* Compare one dataset with the same path in ctx->other, bitwise. */
+static inline herr_t fzt_h5cmp_one(hid_t obj, const char *name, const H5O_info_t *info,
+                                   void *user) {
+  fzt_h5cmp *c = user;
+  if (info->type != H5O_TYPE_DATASET)
+    return 0;
+  hid_t a = H5Dopen2(obj, name, H5P_DEFAULT), b = H5Dopen2(c->other, name, H5P_DEFAULT);
+  c->n++;
+  int same = a >= 0 && b >= 0;
+  if (same) {
+    hid_t ta = H5Dget_type(a), sa = H5Dget_space(a), sb = H5Dget_space(b);
+    const hssize_t na = H5Sget_simple_extent_npoints(sa), nb = H5Sget_simple_extent_npoints(sb);
+    if (H5Tget_class(ta) == H5T_STRING || na != nb) {
+      same = na == nb;
+    } else if (na > 0) {
+      hid_t mt = H5Tget_native_type(ta, H5T_DIR_ASCEND);
+      const size_t bytes = (size_t)na * H5Tget_size(mt);
+      char *ba = malloc(bytes), *bb = malloc(bytes);
+      same = ba && bb && H5Dread(a, mt, H5S_ALL, H5S_ALL, H5P_DEFAULT, ba) >= 0 &&
+             H5Dread(b, mt, H5S_ALL, H5S_ALL, H5P_DEFAULT, bb) >= 0 && memcmp(ba, bb, bytes) == 0;
+      H5Tclose(mt);
+      free(ba);
+      free(bb);
+    }
+    H5Sclose(sa);
+    H5Sclose(sb);
+    H5Tclose(ta);
+  }
+  if (!same && !c->differ++)
+    snprintf(c->first, sizeof c->first, "%s", name);
+  if (a >= 0)
+    H5Dclose(a);
+  if (b >= 0)
+    H5Dclose(b);
+  return 0;
+}
+
+/* Every dataset under /grids, /profiles, /metrics, /segments and /fragments of zone file a
+ * equals b's bit for bit (criterion expectations name the first that differs); returns the
+ * number of datasets compared. */
+static inline int fzt_expect_same_h5(const char *a, const char *b) {
+  hid_t fa = H5Fopen(a, H5F_ACC_RDONLY, H5P_DEFAULT), fb = H5Fopen(b, H5F_ACC_RDONLY, H5P_DEFAULT);
+  cr_assert(fa >= 0 && fb >= 0, "cannot open %s or %s", a, b);
+  static const char *const groups[] = {"grids", "profiles", "metrics", "segments", "fragments"};
+  int n = 0;
+  for (size_t i = 0; i < sizeof groups / sizeof groups[0]; i++) {
+    if (H5Lexists(fa, groups[i], H5P_DEFAULT) <= 0)
+      continue;
+    hid_t ga = H5Gopen2(fa, groups[i], H5P_DEFAULT);
+    hid_t gb = H5Lexists(fb, groups[i], H5P_DEFAULT) > 0 ? H5Gopen2(fb, groups[i], H5P_DEFAULT)
+                                                         : H5I_INVALID_HID;
+    cr_assert(gb >= 0, "%s has no /%s", b, groups[i]);
+    fzt_h5cmp ctx = {.other = gb};
+    cr_assert(H5Ovisit(ga, H5_INDEX_NAME, H5_ITER_INC, fzt_h5cmp_one, &ctx) >= 0);
+    cr_expect_eq(ctx.differ, 0, "%d datasets of /%s differ, first %s", ctx.differ, groups[i],
+                 ctx.first);
+    n += ctx.n;
+    H5Gclose(ga);
+    H5Gclose(gb);
+  }
+  H5Fclose(fa);
+  H5Fclose(fb);
+  return n;
 }
 
 #endif /* FZ_TEST_H */

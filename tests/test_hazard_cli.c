@@ -70,50 +70,6 @@ static const char *cfg(const char *name, const char *extra) {
 /* Reading the HDF5 file                                               */
 /* ------------------------------------------------------------------ */
 
-typedef struct {
-  hid_t other;
-  int n, differ;
-  char first[256];
-} cmp_ctx;
-
-/* Compare one dataset of the visited file with the same path in ctx->other, bitwise. */
-static herr_t cmp_one(hid_t obj, const char *name, const H5O_info_t *info, void *user) {
-  cmp_ctx *c = user;
-  if (info->type != H5O_TYPE_DATASET)
-    return 0;
-  if (strncmp(name, "grids", 5) && strncmp(name, "profiles", 8) && strncmp(name, "metrics", 7) &&
-      strncmp(name, "segments", 8))
-    return 0;
-  hid_t a = H5Dopen2(obj, name, H5P_DEFAULT), b = H5Dopen2(c->other, name, H5P_DEFAULT);
-  c->n++;
-  int same = a >= 0 && b >= 0;
-  if (same) {
-    hid_t ta = H5Dget_type(a);
-    hsize_t sa = H5Dget_storage_size(a), sb = H5Dget_storage_size(b);
-    if (H5Tget_class(ta) == H5T_STRING) {
-      same = sa == sb; /* names of failures: none here */
-    } else if (sa != sb) {
-      same = 0;
-    } else if (sa > 0) {
-      char *ba = malloc(sa), *bb = malloc(sb);
-      hid_t mt = H5Tget_native_type(ta, H5T_DIR_ASCEND);
-      same = ba && bb && H5Dread(a, mt, H5S_ALL, H5S_ALL, H5P_DEFAULT, ba) >= 0 &&
-             H5Dread(b, mt, H5S_ALL, H5S_ALL, H5P_DEFAULT, bb) >= 0 && memcmp(ba, bb, sa) == 0;
-      H5Tclose(mt);
-      free(ba);
-      free(bb);
-    }
-    H5Tclose(ta);
-  }
-  if (!same && !c->differ++)
-    snprintf(c->first, sizeof c->first, "%s", name);
-  if (a >= 0)
-    H5Dclose(a);
-  if (b >= 0)
-    H5Dclose(b);
-  return 0;
-}
-
 static double metric(const char *file, const char *name) {
   hid_t f = H5Fopen(file, H5F_ACC_RDONLY, H5P_DEFAULT);
   cr_assert(f >= 0, "cannot open %s", file);
@@ -136,14 +92,11 @@ Test(hazard_cli, same_file_content_for_1_and_2_threads) {
   run_result r2 = run("hazard", c, "-o", "t2.h5", "--threads", "2", NULL);
   cr_assert_eq(r2.status, 0, "stderr: %s", r2.err);
   H5Eset_auto2(H5E_DEFAULT, NULL, NULL);
+  const int n = fzt_expect_same_h5(tmp("t1.h5"), tmp("t2.h5"));
+  cr_expect(n > 40, "only %d datasets compared", n);
   hid_t a = H5Fopen(tmp("t1.h5"), H5F_ACC_RDONLY, H5P_DEFAULT);
   hid_t b = H5Fopen(tmp("t2.h5"), H5F_ACC_RDONLY, H5P_DEFAULT);
   cr_assert(a >= 0 && b >= 0);
-  cmp_ctx ctx = {.other = b};
-  cr_assert(H5Ovisit(a, H5_INDEX_NAME, H5_ITER_INC, cmp_one, &ctx) >= 0);
-  cr_expect(ctx.n > 40, "only %d datasets compared", ctx.n);
-  cr_expect_eq(ctx.differ, 0, "%d datasets differ between 1 and 2 threads, first %s", ctx.differ,
-               ctx.first);
   long long t1 = 0, t2 = 0;
   H5LTget_attribute_long_long(a, "/", "threads", &t1);
   H5LTget_attribute_long_long(b, "/", "threads", &t2);

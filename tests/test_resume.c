@@ -148,74 +148,6 @@ static void marker(const char *path, long long *seq, long long *next) {
   H5Fclose(f);
 }
 
-typedef struct {
-  hid_t other;
-  int n, differ;
-  char first[256];
-} cmp_ctx;
-
-/* Compare one dataset with the same path in ctx->other, bitwise. */
-static herr_t cmp_one(hid_t obj, const char *name, const H5O_info_t *info, void *user) {
-  cmp_ctx *c = user;
-  if (info->type != H5O_TYPE_DATASET)
-    return 0;
-  hid_t a = H5Dopen2(obj, name, H5P_DEFAULT), b = H5Dopen2(c->other, name, H5P_DEFAULT);
-  c->n++;
-  int same = a >= 0 && b >= 0;
-  if (same) {
-    hid_t ta = H5Dget_type(a), sa = H5Dget_space(a), sb = H5Dget_space(b);
-    const hssize_t na = H5Sget_simple_extent_npoints(sa), nb = H5Sget_simple_extent_npoints(sb);
-    if (H5Tget_class(ta) == H5T_STRING || na != nb) {
-      same = na == nb;
-    } else if (na > 0) {
-      hid_t mt = H5Tget_native_type(ta, H5T_DIR_ASCEND);
-      const size_t bytes = (size_t)na * H5Tget_size(mt);
-      char *ba = malloc(bytes), *bb = malloc(bytes);
-      same = ba && bb && H5Dread(a, mt, H5S_ALL, H5S_ALL, H5P_DEFAULT, ba) >= 0 &&
-             H5Dread(b, mt, H5S_ALL, H5S_ALL, H5P_DEFAULT, bb) >= 0 && memcmp(ba, bb, bytes) == 0;
-      H5Tclose(mt);
-      free(ba);
-      free(bb);
-    }
-    H5Sclose(sa);
-    H5Sclose(sb);
-    H5Tclose(ta);
-  }
-  if (!same && !c->differ++)
-    snprintf(c->first, sizeof c->first, "%s", name);
-  if (a >= 0)
-    H5Dclose(a);
-  if (b >= 0)
-    H5Dclose(b);
-  return 0;
-}
-
-/* Every dataset of the groups of a equals b's; returns the number compared. */
-static int expect_same_file(const char *a, const char *b) {
-  hid_t fa = H5Fopen(a, H5F_ACC_RDONLY, H5P_DEFAULT), fb = H5Fopen(b, H5F_ACC_RDONLY, H5P_DEFAULT);
-  cr_assert(fa >= 0 && fb >= 0, "cannot open %s or %s", a, b);
-  static const char *const groups[] = {"grids", "profiles", "metrics", "segments", "fragments"};
-  int n = 0;
-  for (size_t i = 0; i < sizeof groups / sizeof groups[0]; i++) {
-    if (H5Lexists(fa, groups[i], H5P_DEFAULT) <= 0)
-      continue;
-    hid_t ga = H5Gopen2(fa, groups[i], H5P_DEFAULT);
-    hid_t gb = H5Lexists(fb, groups[i], H5P_DEFAULT) > 0 ? H5Gopen2(fb, groups[i], H5P_DEFAULT)
-                                                         : H5I_INVALID_HID;
-    cr_assert(gb >= 0, "%s has no /%s", b, groups[i]);
-    cmp_ctx ctx = {.other = gb};
-    cr_assert(H5Ovisit(ga, H5_INDEX_NAME, H5_ITER_INC, cmp_one, &ctx) >= 0);
-    cr_expect_eq(ctx.differ, 0, "%d datasets of /%s differ, first %s", ctx.differ, groups[i],
-                 ctx.first);
-    n += ctx.n;
-    H5Gclose(ga);
-    H5Gclose(gb);
-  }
-  H5Fclose(fa);
-  H5Fclose(fb);
-  return n;
-}
-
 /* ------------------------------------------------------------------ */
 /* Tests                                                               */
 /* ------------------------------------------------------------------ */
@@ -259,7 +191,7 @@ Test(resume, a_run_killed_at_a_random_block_resumes_to_the_uninterrupted_file) {
   cr_expect(strstr(e, "resuming") != NULL, "%s", e);
   free(e);
   cr_expect(access(tmp("k.h5.partial"), F_OK) != 0, "the partial file is gone");
-  cr_expect(expect_same_file(tmp("ref.h5"), tmp("k.h5")) > 60, "too few datasets compared");
+  cr_expect(fzt_expect_same_h5(tmp("ref.h5"), tmp("k.h5")) > 60, "too few datasets compared");
   hid_t f = H5Fopen(tmp("k.h5"), H5F_ACC_RDONLY, H5P_DEFAULT);
   long long sessions = 0;
   H5LTget_attribute_long_long(f, "/", "sessions", &sessions);
@@ -320,7 +252,7 @@ Test(resume, resume_without_a_partial_file_starts_afresh) {
   free(e);
   const char *ref[] = {"hazard", c, "-o", "n1.h5", "--samples", "40", NULL};
   cr_assert_eq(run(ref, NULL, NULL), 0);
-  expect_same_file(tmp("n1.h5"), tmp("n.h5"));
+  fzt_expect_same_h5(tmp("n1.h5"), tmp("n.h5"));
 }
 
 /* Issue 4.2d: /fragments goes to the file block by block, so the peak memory of a run with
