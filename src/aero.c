@@ -65,6 +65,9 @@ struct fz_aero {
   double x[3];            /* D^(alpha+1): x = D^(alpha+1) m / |P m| */
   double kx[3];           /* x x z = kx * (m1 m2, m0 m2, m0 m1) / |P m| */
   double abc, detp, pmin; /* a b c, det P, min |P m| over the sphere */
+  double zp[3];           /* D^(alpha-1) P^-1 = D^-1 */
+  double r2[3];           /* D^(2 alpha - 2) P^-2 = D^-2 */
+  double pp[3];           /* 1 / (p_j p_k), (i, j, k) cyclic */
   double *gx, *gw;        /* Gauss-Legendre nodes and weights on [-1, 1], n_mu */
   double *cl, *sl;        /* cos and sin of the azimuth nodes, n_lambda */
 };
@@ -392,6 +395,9 @@ fz_aero *fz_aero_create(const fz_aero_model *model, const fz_body *body, fz_erro
   for (int i = 0; i < 3; ++i) {
     const int j = (i + 1) % 3, k = (i + 2) % 3;
     ae->kx[i] = ae->x[j] * ae->z[k] - ae->x[k] * ae->z[j];
+    ae->zp[i] = ae->z[i] / ae->p[i];
+    ae->r2[i] = ae->z2[i] / ae->p2[i];
+    ae->pp[i] = 1.0 / (ae->p[j] * ae->p[k]);
   }
   ae->abc = body->a * body->b * body->c;
   ae->detp = ae->p[0] * ae->p[1] * ae->p[2];
@@ -453,20 +459,52 @@ static void make_frame(const fz_aero *ae, const double V[3], const double om[3],
   fr->mu_lo = -fmin(1.0, sqrt(2.0 / 3.0 * sf2) / (ae->pmin * fr->gn));
 }
 
-/* One row (fixed mu) of the pressure rule: the inner loop over the azimuth
- * nodes, branch-free (max(0, h) = (h + |h|) / 2, exact) over structure-of-arrays
- * node tables. GCC vectorises it only without errno for sqrt (-fno-math-errno:
- * 1.5 to 2x faster, measured); a function attribute cannot switch that for a
- * builtin, so it is left to the build flags. The loop is compiled three times
+/* The pressure rule over the whole mu x lambda grid in one call, branch-free
+ * (max(0, h) = (h + |h|) / 2, exact) over structure-of-arrays node tables.
+ *
+ * Variables. A node m = mu w + rho (cos(lambda) e1 + sin(lambda) e2) enters
+ * only through n = P m / rho = (mu / rho) P w + u(lambda), u = P (cos e1 +
+ * sin e2): |P m|^2 = rho^2 |n|^2, |z|^2 = rho^2 sum_k n_k^2 / d_k^2, and the
+ * force and moment terms are homogeneous in n (degree -5 after the weights),
+ * so the factors P^-1 (force, moment, S) are applied once per evaluation and
+ * rho^-5 and the row weight w_i go into the row's constants: h is scaled by
+ * s_i = sqrt(w_i rho^-5) / 2. rho > 0: mu = mu_lo + (1 - mu_lo) (x_i + 1) / 2
+ * with the Gauss nodes x_i at least ~2e-6 inside (-1, 1) for n_mu <= 1024.
+ * The same integrand at the same nodes, in 26 multiplications, one sqrt and
+ * one division per node instead of 36.
+ *
+ * Loops. u(lambda) is tabulated per evaluation in chunks of FZ_CHUNK nodes and
+ * the row constants in chunks of FZ_ROWS rows (a vectorised loop, so no
+ * row waits for its own sqrt and division chain). The azimuth loop runs in
+ * blocks of FZ_LANES nodes into per-lane accumulators that persist across the
+ * rows: one horizontal reduction per evaluation, not one per row, and the CPU
+ * overlaps consecutive rows. n_lambda % FZ_LANES nodes per row go through the
+ * same code as a scalar tail (explicit rules of any size).
+ *
+ * GCC vectorises the loops only without errno for sqrt (-fno-math-errno: 1.5 to
+ * 2x faster, measured); a function attribute cannot switch that for a builtin,
+ * so it is left to the build flags. The function is compiled three times
  * (AVX-512, AVX2+FMA, baseline x86-64) and the loader picks the widest the CPU
- * has: 1857 -> 1117 -> 850 ns per evaluation for c/a = 0.13 on this machine's
- * EPYC (bench/bench_aero.c), same results to rounding. */
+ * has. ns per evaluation on this machine's EPYC, medians of bench_aero (`make
+ * -j2 build/rel/bench/bench_aero && FZ_PROG=$PWD/bin/fragzone FZ_ROOT=$PWD
+ * build/rel/bench/bench_aero`), 8 x 16 / 12 x 24 / 16 x 32: one call per row
+ * with a reduction per row 560 / 845 / 1270; this function, before the change
+ * of variables and the row tables 440 / 680 / 1050; now 290 / 445 / 670 on a
+ * quiet machine (up to 370 / 590 / 800 with other VMs busy; interleaved runs
+ * of old and new code: 1.9x faster for all three). */
 typedef struct {
-  double b[3], p[3], q[3]; /* m = b + p cos(lambda) + q sin(lambda) */
-  double hmu;              /* g . m */
-  double s01, s02, s12;    /* 2 S_ij */
-  double pq[3], zq[3];     /* P^2 and D^(2 alpha - 2) */
-} row_args;
+  const double *gx, *gw; /* Gauss-Legendre nodes and weights on [-1, 1] */
+  const double *cl, *sl; /* cos and sin of the azimuth nodes */
+  int n_mu, n_lambda;
+  double w[3], e1[3], e2[3]; /* P w, P e1, P e2 */
+  double gn, mu_lo, half;    /* |g|, mu interval [mu_lo, 1], its half length */
+  double s01, s02, s12;      /* 2 S_ij / (p_i p_j) */
+  double r[3];               /* d_k^-2 = D^(2 alpha - 2) / P^2 */
+} grid_args;
+
+#define FZ_LANES 8  /* accumulator lanes: one AVX-512 vector, two AVX2 ones */
+#define FZ_ROWS 32  /* rows whose constants are tabulated at a time */
+#define FZ_CHUNK 64 /* azimuth nodes tabulated at a time (a multiple of FZ_LANES) */
 
 #if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && !defined(FZ_NO_CLONES)
 #define FZ_SIMD_CLONES __attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default")))
@@ -474,78 +512,129 @@ typedef struct {
 #define FZ_SIMD_CLONES
 #endif
 
-FZ_SIMD_CLONES static void pressure_row(const row_args *ra, int nl, const double *cl,
-                                        const double *sl, double out[6]) {
-  const double b0 = ra->b[0], b1 = ra->b[1], b2 = ra->b[2];
-  const double p0 = ra->p[0], p1 = ra->p[1], p2 = ra->p[2];
-  const double q0 = ra->q[0], q1 = ra->q[1], q2 = ra->q[2];
-  const double pq0 = ra->pq[0], pq1 = ra->pq[1], pq2 = ra->pq[2];
-  const double zq0 = ra->zq[0], zq1 = ra->zq[1], zq2 = ra->zq[2];
-  const double s01 = ra->s01, s02 = ra->s02, s12 = ra->s12, hmu = ra->hmu;
-  double a0 = 0.0, a1 = 0.0, a2 = 0.0, c0 = 0.0, c1 = 0.0, c2 = 0.0;
-#pragma omp simd reduction(+ : a0, a1, a2, c0, c1, c2)
-  for (int l = 0; l < nl; ++l) {
-    const double m0 = b0 + p0 * cl[l] + q0 * sl[l];
-    const double m1 = b1 + p1 * cl[l] + q1 * sl[l];
-    const double m2 = b2 + p2 * cl[l] + q2 * sl[l];
-    const double mm0 = m0 * m0, mm1 = m1 * m1, mm2 = m2 * m2;
-    const double q2m = pq0 * mm0 + pq1 * mm1 + pq2 * mm2; /* |P m|^2 */
-    const double z2m = zq0 * mm0 + zq1 * mm1 + zq2 * mm2; /* |z|^2 */
-    /* one sqrt and one division per node: inv = 1 / (|z|^2 |P m|^5) */
-    const double qn = sqrt(q2m), zq4 = z2m * q2m * q2m;
-    const double inv = 1.0 / (zq4 * qn);
-    const double rq = inv * zq4; /* 1 / |P m| */
-    const double m12 = m1 * m2, m02 = m0 * m2, m01 = m0 * m1;
-    double h = hmu + (s01 * m01 + s02 * m02 + s12 * m12) * rq; /* z . V_p */
-    h = 0.5 * (h + fabs(h));
-    const double fq = h * h * inv; /* f / |P m| */
-    const double f = fq * qn;      /* max(0, h)^2 / (|z|^2 |P m|^4) */
-    a0 += f * m0;
-    a1 += f * m1;
-    a2 += f * m2;
-    c0 += fq * m12;
-    c1 += fq * m02;
-    c2 += fq * m01;
+/* One row's constants: n = b + u(lambda); hmu = s_i g . m, the spin
+ * coefficients times s_i rho. */
+typedef struct {
+  double b0, b1, b2, hmu, s01, s02, s12;
+} grid_row;
+
+/* One node's six terms: f n_k and f n_i n_j / |n| for the force and moment,
+ * f = (h + |h|)^2 / (|z|^2 |n|^4) in the scaled variables (module comment).
+ * One sqrt and one division per node: inv = 1 / (|z|^2 |n|^5). */
+#define FZ_NODE_TERMS(ga, rw, u0, u1, u2, t0, t1, t2, t3, t4, t5)                                  \
+  do {                                                                                             \
+    const double n0 = (rw).b0 + (u0);                                                              \
+    const double n1 = (rw).b1 + (u1);                                                              \
+    const double n2 = (rw).b2 + (u2);                                                              \
+    const double nn0 = n0 * n0, nn1 = n1 * n1, nn2 = n2 * n2;                                      \
+    const double q2m = nn0 + nn1 + nn2;                                        /* |n|^2 */         \
+    const double z2m = (ga)->r[0] * nn0 + (ga)->r[1] * nn1 + (ga)->r[2] * nn2; /* |z|^2 */         \
+    const double qn = sqrt(q2m), zq4 = z2m * q2m * q2m;                                            \
+    const double inv = 1.0 / (zq4 * qn);                                                           \
+    const double rq = inv * zq4; /* 1 / |n| */                                                     \
+    const double n12 = n1 * n2, n02 = n0 * n2, n01 = n0 * n1;                                      \
+    double h = (rw).hmu + ((rw).s01 * n01 + (rw).s02 * n02 + (rw).s12 * n12) * rq; /* s z.V_p */   \
+    h = h + fabs(h);                                                                               \
+    const double fq = h * h * inv; /* f / |n| */                                                   \
+    const double f = fq * qn;                                                                      \
+    (t0) += f * n0;                                                                                \
+    (t1) += f * n1;                                                                                \
+    (t2) += f * n2;                                                                                \
+    (t3) += fq * n12;                                                                              \
+    (t4) += fq * n02;                                                                              \
+    (t5) += fq * n01;                                                                              \
+  } while (0)
+
+FZ_SIMD_CLONES static void pressure_grid(const grid_args *ga, double out[6]) {
+  double a0[FZ_LANES], a1[FZ_LANES], a2[FZ_LANES], a3[FZ_LANES], a4[FZ_LANES], a5[FZ_LANES];
+  for (int j = 0; j < FZ_LANES; ++j)
+    a0[j] = a1[j] = a2[j] = a3[j] = a4[j] = a5[j] = 0.0;
+  double t0 = 0.0, t1 = 0.0, t2 = 0.0, t3 = 0.0, t4 = 0.0, t5 = 0.0;
+  double u0[FZ_CHUNK], u1[FZ_CHUNK], u2[FZ_CHUNK];
+  for (int c0 = 0; c0 < ga->n_lambda; c0 += FZ_CHUNK) {
+    const int nc = ga->n_lambda - c0 < FZ_CHUNK ? ga->n_lambda - c0 : FZ_CHUNK;
+    const int nv = nc - nc % FZ_LANES;
+    for (int l = 0; l < nc; ++l) {
+      const double c = ga->cl[c0 + l], s = ga->sl[c0 + l];
+      u0[l] = ga->e1[0] * c + ga->e2[0] * s;
+      u1[l] = ga->e1[1] * c + ga->e2[1] * s;
+      u2[l] = ga->e1[2] * c + ga->e2[2] * s;
+    }
+    for (int i0 = 0; i0 < ga->n_mu; i0 += FZ_ROWS) {
+      const int nr = ga->n_mu - i0 < FZ_ROWS ? ga->n_mu - i0 : FZ_ROWS;
+      double rb0[FZ_ROWS], rb1[FZ_ROWS], rb2[FZ_ROWS], rhm[FZ_ROWS], r01[FZ_ROWS], r02[FZ_ROWS],
+          r12[FZ_ROWS];
+#pragma omp simd
+      for (int i = 0; i < nr; ++i) {
+        const double mu = ga->mu_lo + ga->half * (ga->gx[i0 + i] + 1.0);
+        const double rr = 1.0 - mu * mu;
+        const double rho = sqrt(rr > 0.0 ? rr : 0.0), ir = 1.0 / rho;
+        const double sw = 0.5 * sqrt(ga->gw[i0 + i] * ga->half * ir) * ir * ir;
+        const double sr = sw * rho;
+        rb0[i] = mu * ga->w[0] * ir;
+        rb1[i] = mu * ga->w[1] * ir;
+        rb2[i] = mu * ga->w[2] * ir;
+        rhm[i] = sw * ga->gn * mu;
+        r01[i] = sr * ga->s01;
+        r02[i] = sr * ga->s02;
+        r12[i] = sr * ga->s12;
+      }
+      for (int i = 0; i < nr; ++i) {
+        const grid_row rw = {rb0[i], rb1[i], rb2[i], rhm[i], r01[i], r02[i], r12[i]};
+        for (int l0 = 0; l0 < nv; l0 += FZ_LANES) {
+#pragma omp simd
+          for (int j = 0; j < FZ_LANES; ++j)
+            FZ_NODE_TERMS(ga, rw, u0[l0 + j], u1[l0 + j], u2[l0 + j], a0[j], a1[j], a2[j], a3[j],
+                          a4[j], a5[j]);
+        }
+        for (int l = nv; l < nc; ++l)
+          FZ_NODE_TERMS(ga, rw, u0[l], u1[l], u2[l], t0, t1, t2, t3, t4, t5);
+      }
+    }
   }
-  out[0] = a0;
-  out[1] = a1;
-  out[2] = a2;
-  out[3] = c0;
-  out[4] = c1;
-  out[5] = c2;
+  for (int j = 0; j < FZ_LANES; ++j) {
+    t0 += a0[j];
+    t1 += a1[j];
+    t2 += a2[j];
+    t3 += a3[j];
+    t4 += a4[j];
+    t5 += a5[j];
+  }
+  out[0] = t0;
+  out[1] = t1;
+  out[2] = t2;
+  out[3] = t3;
+  out[4] = t4;
+  out[5] = t5;
 }
 
 /* Windward pressure part: F and M per unit (-(1/2) rho K Cpmax a b c det P). */
 static void pressure_sums(const fz_aero *ae, const rule_frame *fr, double F[3], double M[3]) {
-  row_args ra;
-  ra.s01 = 2.0 * fr->S[1];
-  ra.s02 = 2.0 * fr->S[2];
-  ra.s12 = 2.0 * fr->S[5];
+  grid_args ga;
+  ga.gx = ae->gx;
+  ga.gw = ae->gw;
+  ga.cl = ae->cl;
+  ga.sl = ae->sl;
+  ga.n_mu = ae->n_mu;
+  ga.n_lambda = ae->n_lambda;
   for (int k = 0; k < 3; ++k) {
-    ra.pq[k] = ae->p2[k];
-    ra.zq[k] = ae->z2[k];
+    ga.w[k] = ae->p[k] * fr->w[k];
+    ga.e1[k] = ae->p[k] * fr->e1[k];
+    ga.e2[k] = ae->p[k] * fr->e2[k];
+    ga.r[k] = ae->r2[k];
   }
-  const double half = 0.5 * (1.0 - fr->mu_lo);
-  double acc[6] = {0.0, 0.0, 0.0, 0.0, 0.0, 0.0};
-  for (int i = 0; i < ae->n_mu; ++i) {
-    const double mu = fr->mu_lo + half * (ae->gx[i] + 1.0);
-    const double rho = sqrt(fmax(0.0, 1.0 - mu * mu));
-    for (int k = 0; k < 3; ++k) {
-      ra.b[k] = mu * fr->w[k];
-      ra.p[k] = rho * fr->e1[k];
-      ra.q[k] = rho * fr->e2[k];
-    }
-    ra.hmu = fr->gn * mu; /* g . m, exact */
-    double row[6];
-    pressure_row(&ra, ae->n_lambda, ae->cl, ae->sl, row);
-    const double wi = ae->gw[i] * half;
-    for (int k = 0; k < 6; ++k)
-      acc[k] += wi * row[k];
-  }
+  ga.gn = fr->gn;
+  ga.mu_lo = fr->mu_lo;
+  ga.half = 0.5 * (1.0 - fr->mu_lo);
+  ga.s01 = 2.0 * fr->S[1] * ae->pp[2];
+  ga.s02 = 2.0 * fr->S[2] * ae->pp[1];
+  ga.s12 = 2.0 * fr->S[5] * ae->pp[0];
+  double acc[6];
+  pressure_grid(&ga, acc);
   const double wl = 2.0 * M_PI / ae->n_lambda;
   for (int k = 0; k < 3; ++k) {
-    F[k] = wl * acc[k] * ae->z[k];
-    M[k] = wl * acc[3 + k] * ae->kx[k];
+    F[k] = wl * acc[k] * ae->zp[k];
+    M[k] = wl * acc[3 + k] * ae->kx[k] * ae->pp[k];
   }
 }
 
