@@ -25,6 +25,7 @@
  *
  * No I/O here: progress, per-flight records and checkpoints go to the caller's callbacks. */
 #include "fz_hazard.h"
+#include "vec.h"
 
 #include <math.h>
 #include <omp.h>
@@ -75,6 +76,12 @@ typedef struct {
   fz_zone_record rec;
 } slot;
 
+/* A flight of the block and its expected cost, for the order in which threads take them. */
+typedef struct {
+  double cost;
+  long i;
+} flight_order;
+
 struct fz_farm {
   const fz_sampler *smp; /* the current round's */
   fz_sampler *own;       /* the sampler the farm made for it (NULL: the caller's) */
@@ -92,6 +99,7 @@ struct fz_farm {
   long n_slots; /* filled by the last fly or unpack */
   fz_solver **solvers;
   fz_flight_result *results;
+  flight_order *order; /* the block's flights, longest expected first */
 };
 
 /* Fragment number p of the round -> (segment, index). */
@@ -187,6 +195,7 @@ void fz_farm_free(fz_farm *f) {
   free(f->solvers);
   free(f->results);
   free(f->slots);
+  free(f->order);
   fz_sampler_free(f->own);
   free(f);
 }
@@ -295,7 +304,8 @@ static fz_farm *farm_new(const fz_sampler *smp, const fz_munition *m, const fz_f
   f->slots = malloc((size_t)f->block * sizeof *f->slots);
   f->solvers = calloc((size_t)f->nt, sizeof *f->solvers);
   f->results = malloc((size_t)f->nt * sizeof *f->results);
-  if (!f->slots || !f->solvers || !f->results) {
+  f->order = malloc((size_t)f->block * sizeof *f->order);
+  if (!f->slots || !f->solvers || !f->results || !f->order) {
     *stp = fz_error_set(err, FZ_ENOMEM, "out of memory (farm blocks)");
     fz_farm_free(f);
     return NULL;
@@ -373,17 +383,52 @@ fz_status fz_farm_round(fz_farm *f, long round, fz_error *err) {
   return FZ_OK;
 }
 
+/* Longest expected flight first, then fragment order (a total order: the same on every run). */
+static int by_cost(const void *pa, const void *pb) {
+  const flight_order *a = pa, *b = pb;
+  if (a->cost != b->cost)
+    return a->cost < b->cost ? 1 : -1;
+  return (a->i > b->i) - (a->i < b->i);
+}
+
+/* A rough flight time, only to order the flights: a fragment launched downward from a munition
+ * near the ground lands at once; one launched upward flies longer the heavier it is and the
+ * steeper its launch. */
+static double expected_cost(const fz_farm *f, long p) {
+  int k;
+  long index;
+  fz_fragment fr;
+  fz_error err;
+  locate(f, p, &k, &index);
+  if (fz_sampler_draw(f->smp, k, index, &fr, &err) != FZ_OK)
+    return 0.0; /* fly_one reports it */
+  const double *v = fr.s0.v, speed = fz_v3_norm(v);
+  if (!(v[2] > 0.0) || !(speed > 0.0))
+    return 0.0;
+  return cbrt(fr.mass) * (0.1 + v[2] / speed);
+}
+
 void fz_farm_fly(fz_farm *f, long start, long n) {
   if (n > f->block)
     n = f->block;
   if (start + n > f->total)
     n = f->total - start;
   f->n_slots = n > 0 ? n : 0;
+  /* Threads take the block's flights longest first, so that its last flights are short and no
+   * thread waits long at the block's end (5 to 8 % of a 155 mm run on 2 threads). Each flight
+   * writes its own slot, which is added to the zone in fragment order: the order in which they
+   * are flown changes nothing in the results. */
+  for (long i = 0; i < n; i++) {
+    f->order[i].cost = expected_cost(f, start + i);
+    f->order[i].i = i;
+  }
+  qsort(f->order, (size_t)f->n_slots, sizeof *f->order, by_cost);
 #pragma omp parallel num_threads(f->nt)
   {
     const int t = omp_get_thread_num();
 #pragma omp for schedule(dynamic, 1)
-    for (long i = 0; i < n; i++) {
+    for (long j = 0; j < n; j++) {
+      const long i = f->order[j].i;
       int k;
       long index;
       locate(f, start + i, &k, &index);
