@@ -131,8 +131,8 @@ int main(void) {
 
   /* (a) speed */
   printf("fz_aero_eval speed (default rule, median of 9 runs of 256000 evaluations)\n");
-  printf("%-34s %-8s %-10s %-14s %-10s\n", "shape", "rule", "ns/eval", "ns (spin .05)",
-         "create ns");
+  printf("%-34s %-8s %-10s %-14s %-10s %-10s\n", "shape", "rule", "ns/eval", "ns (spin .05)",
+         "create ns", "amortised");
   const double shapes[3][3] = {
       {0.010, 0.006, 0.004}, {0.010, 0.006, 0.0013}, {0.010, 0.006, 0.0005}};
   const char *names[3] = {"paper fragment 10 x 6 x 4 mm", "flat 10 x 6 x 1.3 mm (c/a .13)",
@@ -156,7 +156,10 @@ int main(void) {
     for (int k = 0; k < NC; ++k)
       fz_aero_free(fz_aero_create(&model, &body, &err));
     const double tc = (now_s() - c0) / NC * 1e9;
-    printf("%-34s %-8s %-10.0f %-14.0f %-10.0f\n", names[s], rule, t0, t1, tc);
+    /* amortised: the slower of the two plus the set-up spread over 1000 evaluations, fewer
+     * than any flight makes (the paper's 15 deg flight at hazard settings: 4563) */
+    printf("%-34s %-8s %-10.0f %-14.0f %-10.0f %-10.0f\n", names[s], rule, t0, t1, tc,
+           fmax(t0, t1) + tc / 1000.0);
     fz_aero_free(ae);
   }
 

@@ -2,7 +2,7 @@
  *
  * (c) flights per second on configs/155mm-he.cfg with 1 and 2 threads (the program's own
  *     figure, wall time of the farm), median of RUNS runs at BENCH_SAMPLES samples per segment
- *     (default 100: 700 flights), and the 2-thread / 1-thread ratio;
+ *     (default 400, the config's own: 2800 flights), and the 2-thread / 1-thread ratio;
  * (d) peak resident memory (ru_maxrss of the child) of runs of 10^4 and 10^5 flights. These
  *     use the 3DOF point-mass preset without spin, so that 10^5 flights take seconds: memory
  *     is set by the grids and buffers, not by the flight model.
@@ -98,7 +98,7 @@ int main(void) {
   }
   char cfg[4096];
   snprintf(cfg, sizeof cfg, "%s/configs/155mm-he.cfg", root);
-  const long samples = getenv("BENCH_SAMPLES") ? atol(getenv("BENCH_SAMPLES")) : 100;
+  const long samples = getenv("BENCH_SAMPLES") ? atol(getenv("BENCH_SAMPLES")) : 400;
   int runs = getenv("BENCH_RUNS") ? atoi(getenv("BENCH_RUNS")) : 3;
   if (runs < 1 || runs > 15)
     runs = 3;
