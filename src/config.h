@@ -23,6 +23,7 @@
 
 #include "fragzone.h"
 
+#include <math.h>
 #include <stdio.h>
 
 /* ------------------------------------------------------------------ */
@@ -68,6 +69,23 @@ typedef struct {
   const char *exclusive; /**< path of a key that may not be given together with this one */
   const char *doc;       /**< meaning, one sentence */
 } fz_cfg_key;
+
+/* Shorthands for schema tables (config.c, cmd_hazard.c): they keep a table one line per property;
+ * see fz_cfg_key for the fields. FZ_CFG_NONE is "no bound". */
+#define FZ_CFG_NONE (HUGE_VAL)
+#define FZ_CFG_REAL1(d) .type = FZ_CFG_REAL, .n_def = 1, .def = {d}
+#define FZ_CFG_INT1(d) .type = FZ_CFG_INT, .n_def = 1, .def = {d}
+#define FZ_CFG_VEC2 .type = FZ_CFG_VEC, .n_min = 2, .n_max = 2
+#define FZ_CFG_VEC3(x, y, z)                                                                       \
+  .type = FZ_CFG_VEC, .n_min = 3, .n_max = 3, .n_def = 3, .def = {x, y, z}
+/* The point-mass reference area and the surface-integral rule: the same keys under aero. (a
+ * trajectory) and simulation. (a hazard run). */
+#define FZ_CFG_AREA_KEY                                                                            \
+  .type = FZ_CFG_STRING, .n_def = 1, .def_str = "mean", .unit = "", .choices = "mean|current",     \
+  .doc = "point-mass: reference area, the mean presented area S/4 or the current A(u)."
+#define FZ_CFG_QUADRATURE_KEY(doc_)                                                                \
+  .type = FZ_CFG_IVEC, .n_min = 2, .n_max = 2, .lo = 0, .hi = 4096, .n_def = 2, .def = {0, 0},     \
+  .unit = "", .doc = doc_
 
 /** The schema of the trajectory and sweep commands, terminated by an entry with path NULL. */
 extern const fz_cfg_key fz_cfg_schema_flight[];
