@@ -61,7 +61,7 @@ struct fz_aero {
   int n_mu, n_lambda;
   double d[3];            /* semi-axes */
   double p[3], p2[3];     /* P = D^alpha and its square */
-  double z[3], z2[3];     /* D^(alpha-1): z = D^(alpha-1) m is along the normal */
+  double z[3];            /* D^(alpha-1): z = D^(alpha-1) m is along the normal */
   double x[3];            /* D^(alpha+1): x = D^(alpha+1) m / |P m| */
   double kx[3];           /* x x z = kx * (m1 m2, m0 m2, m0 m1) / |P m| */
   double abc, detp, pmin; /* a b c, det P, min |P m| over the sphere */
@@ -388,7 +388,6 @@ fz_aero *fz_aero_create(const fz_aero_model *model, const fz_body *body, fz_erro
     ae->p[k] = pow(ae->d[k], al);
     ae->p2[k] = ae->p[k] * ae->p[k];
     ae->z[k] = pow(ae->d[k], al - 1.0);
-    ae->z2[k] = ae->z[k] * ae->z[k];
     ae->x[k] = pow(ae->d[k], al + 1.0);
   }
   /* (x x z)_i = kx_i m_j m_k / |P m| for (i, j, k) cyclic */
@@ -396,7 +395,7 @@ fz_aero *fz_aero_create(const fz_aero_model *model, const fz_body *body, fz_erro
     const int j = (i + 1) % 3, k = (i + 2) % 3;
     ae->kx[i] = ae->x[j] * ae->z[k] - ae->x[k] * ae->z[j];
     ae->zp[i] = ae->z[i] / ae->p[i];
-    ae->r2[i] = ae->z2[i] / ae->p2[i];
+    ae->r2[i] = (ae->z[i] * ae->z[i]) / ae->p2[i];
     ae->pp[i] = 1.0 / (ae->p[j] * ae->p[k]);
   }
   ae->abc = body->a * body->b * body->c;
