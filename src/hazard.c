@@ -108,19 +108,29 @@ static void locate(const fz_farm *f, long p, int *k, long *index) {
   *index = p % f->per;
 }
 
-/* Draw, fly and record one fragment into sl (thread-safe: writes only sl and res). */
-static void fly_one(const fz_farm *f, fz_solver *solver, fz_flight_result *res, int k, long index,
-                    slot *sl) {
-  const fz_farm_opts *o = &f->o;
-  const fz_flight_opts *fo = &f->fl;
+/* Draw fragment p of the round into sl: its row starts afresh, with the fragment or the
+ * sampler's error. */
+static void draw_one(const fz_farm *f, long p, slot *sl) {
+  int k;
+  long index;
+  locate(f, p, &k, &index);
   fz_farm_flight *row = &sl->row;
   memset(row, 0, sizeof *row);
   sl->rec.n_rings = 0;
   row->round = f->round;
   row->failure = -1;
   sl->st = fz_sampler_draw(f->smp, k, index, &row->frag, &sl->err);
+}
+
+/* Fly and record the fragment draw_one put into sl (thread-safe: writes only sl and res). */
+static void fly_one(const fz_farm *f, fz_solver *solver, fz_flight_result *res, slot *sl) {
+  const fz_farm_opts *o = &f->o;
+  const fz_flight_opts *fo = &f->fl;
+  fz_farm_flight *row = &sl->row;
   if (sl->st != FZ_OK)
     return;
+  const int k = row->frag.segment;
+  const long index = row->frag.index;
   fz_body body;
   if ((sl->st = fz_fragment_body(&row->frag, &body, &sl->err)) != FZ_OK) {
     fz_error_set(&sl->err, sl->st, "segment %d fragment %ld: %s", k, index, sl->err.msg);
@@ -394,18 +404,14 @@ static int by_cost(const void *pa, const void *pb) {
 /* A rough flight time, only to order the flights: a fragment launched downward from a munition
  * near the ground lands at once; one launched upward flies longer the heavier it is and the
  * steeper its launch. */
-static double expected_cost(const fz_farm *f, long p) {
-  int k;
-  long index;
-  fz_fragment fr;
-  fz_error err;
-  locate(f, p, &k, &index);
-  if (fz_sampler_draw(f->smp, k, index, &fr, &err) != FZ_OK)
-    return 0.0; /* fly_one reports it */
-  const double *v = fr.s0.v, speed = fz_v3_norm(v);
+static double expected_cost(const slot *sl) {
+  if (sl->st != FZ_OK)
+    return 0.0; /* a failed draw: fly_one leaves its error in the slot */
+  const fz_fragment *fr = &sl->row.frag;
+  const double *v = fr->s0.v, speed = fz_v3_norm(v);
   if (!(v[2] > 0.0) || !(speed > 0.0))
     return 0.0;
-  return cbrt(fr.mass) * (0.1 + v[2] / speed);
+  return cbrt(fr->mass) * (0.1 + v[2] / speed);
 }
 
 void fz_farm_fly(fz_farm *f, long start, long n) {
@@ -419,7 +425,8 @@ void fz_farm_fly(fz_farm *f, long start, long n) {
    * writes its own slot, which is added to the zone in fragment order: the order in which they
    * are flown changes nothing in the results. */
   for (long i = 0; i < n; i++) {
-    f->order[i].cost = expected_cost(f, start + i);
+    draw_one(f, start + i, &f->slots[i]);
+    f->order[i].cost = expected_cost(&f->slots[i]);
     f->order[i].i = i;
   }
   qsort(f->order, (size_t)f->n_slots, sizeof *f->order, by_cost);
@@ -429,10 +436,7 @@ void fz_farm_fly(fz_farm *f, long start, long n) {
 #pragma omp for schedule(dynamic, 1)
     for (long j = 0; j < n; j++) {
       const long i = f->order[j].i;
-      int k;
-      long index;
-      locate(f, start + i, &k, &index);
-      fly_one(f, f->solvers[t], &f->results[t], k, index, &f->slots[i]);
+      fly_one(f, f->solvers[t], &f->results[t], &f->slots[i]);
     }
   } /* the barrier: every slot of the block is written */
 }
