@@ -11,6 +11,7 @@
  *     rules (the measurement behind the automatic choice in src/aero.c).
  */
 #include "fragzone.h"
+#include "splitmix.h"
 
 #include <math.h>
 #include <stdint.h>
@@ -25,22 +26,6 @@ static double now_s(void) {
   struct timespec ts;
   clock_gettime(CLOCK_MONOTONIC, &ts);
   return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
-}
-
-/* splitmix64: a small deterministic generator (the bench must be repeatable). */
-static double rnd(uint64_t *s) {
-  uint64_t z = (*s += 0x9E3779B97F4A7C15ull);
-  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
-  z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
-  z ^= z >> 31;
-  return (double)(z >> 11) * 0x1.0p-53;
-}
-
-static void rnd_dir(uint64_t *s, double u[3]) {
-  const double z = 2.0 * rnd(s) - 1.0, ph = 2.0 * M_PI * rnd(s), r = sqrt(1.0 - z * z);
-  u[0] = r * cos(ph);
-  u[1] = r * sin(ph);
-  u[2] = z;
 }
 
 static int cmp_double(const void *pa, const void *pb) {
@@ -61,8 +46,8 @@ static double timing(const fz_aero *ae, double dmax, double spin_ratio) {
   uint64_t seed = 7;
   for (int i = 0; i < NDIR; ++i) {
     double u[3], w[3];
-    rnd_dir(&seed, u);
-    rnd_dir(&seed, w);
+    fz_splitmix_dir(&seed, u);
+    fz_splitmix_dir(&seed, w);
     for (int k = 0; k < 3; ++k) {
       V[i][k] = 800.0 * u[k];
       om[i][k] = spin_ratio * 800.0 / dmax * w[k];
@@ -169,18 +154,18 @@ int main(void) {
   double tref = 0.0;
   int nfail = 0;
   for (int i = 0; i < NSTATE; ++i) {
-    const double ba = 0.2 + 0.8 * rnd(&seed);
-    const double ca = 0.05 * exp(log(ba / 0.05) * rnd(&seed));
+    const double ba = 0.2 + 0.8 * fz_splitmix_u01(&seed);
+    const double ca = 0.05 * exp(log(ba / 0.05) * fz_splitmix_u01(&seed));
     const double a = 0.01;
     st[i].ax[0] = a;
     st[i].ax[1] = ba * a;
     st[i].ax[2] = ca * a;
     st[i].ca = ca;
     /* half the states in the strict band spin <= 0.05, half in (0.05, 0.2] */
-    st[i].spin = i % 2 == 0 ? 0.05 * rnd(&seed) : 0.05 + 0.15 * rnd(&seed);
+    st[i].spin = i % 2 == 0 ? 0.05 * fz_splitmix_u01(&seed) : 0.05 + 0.15 * fz_splitmix_u01(&seed);
     double u[3], w[3];
-    rnd_dir(&seed, u);
-    rnd_dir(&seed, w);
+    fz_splitmix_dir(&seed, u);
+    fz_splitmix_dir(&seed, w);
     for (int k = 0; k < 3; ++k) {
       st[i].V[k] = 600.0 * u[k];
       st[i].om[k] = st[i].spin * 600.0 / a * w[k];

@@ -25,6 +25,7 @@
  *
  * No I/O here: progress, per-flight records and checkpoints go to the caller's callbacks. */
 #include "fz_hazard.h"
+#include "splitmix.h"
 #include "vec.h"
 
 #include <math.h>
@@ -60,11 +61,8 @@ uint64_t fz_round_seed(uint64_t seed, long round) {
     return seed;
   /* splitmix64 of (seed, round): a full-avalanche mix, so neighbouring rounds (and seeds)
    * give unrelated Philox keys */
-  uint64_t z = seed ^ (0x9E3779B97F4A7C15ULL * (uint64_t)round);
-  z += 0x9E3779B97F4A7C15ULL;
-  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ULL;
-  z = (z ^ (z >> 27)) * 0x94D049BB133111EBULL;
-  return z ^ (z >> 31);
+  const uint64_t z = seed ^ (0x9E3779B97F4A7C15ULL * (uint64_t)round);
+  return fz_splitmix_mix(z + 0x9E3779B97F4A7C15ULL);
 }
 
 /* One fragment's place in the run and what its flight gave. The record comes last, and

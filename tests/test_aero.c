@@ -1,5 +1,6 @@
 /* test_aero.c -- the aerodynamics of MODEL.md sec. 4, one property per test. */
 #include "fragzone.h"
+#include "splitmix.h"
 
 #include <criterion/criterion.h>
 #include <math.h>
@@ -11,22 +12,6 @@
 #define GAMMA 1.4
 #define RHO 1.225
 #define SOUND 340.0
-
-/* splitmix64: deterministic states (the tests must be repeatable). */
-static double rnd(uint64_t *s) {
-  uint64_t z = (*s += 0x9E3779B97F4A7C15ull);
-  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
-  z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
-  z ^= z >> 31;
-  return (double)(z >> 11) * 0x1.0p-53;
-}
-
-static void rnd_dir(uint64_t *s, double u[3]) {
-  const double z = 2.0 * rnd(s) - 1.0, ph = 2.0 * M_PI * rnd(s), r = sqrt(1.0 - z * z);
-  u[0] = r * cos(ph);
-  u[1] = r * sin(ph);
-  u[2] = z;
-}
 
 static double norm3(const double v[3]) {
   return sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
@@ -407,15 +392,15 @@ Test(aero, tumble_averaged_fragment_drag_equals_tp12_data) {
  * direction and spin axis, spin ratio in [smin, smax]. */
 static void random_state(uint64_t *seed, double smin, double smax, double ax[3], double V[3],
                          double om[3]) {
-  const double ba = 0.2 + 0.8 * rnd(seed);
-  const double ca = 0.05 * exp(log(ba / 0.05) * rnd(seed));
-  const double spin = smin + (smax - smin) * rnd(seed);
+  const double ba = 0.2 + 0.8 * fz_splitmix_u01(seed);
+  const double ca = 0.05 * exp(log(ba / 0.05) * fz_splitmix_u01(seed));
+  const double spin = smin + (smax - smin) * fz_splitmix_u01(seed);
   ax[0] = 0.01;
   ax[1] = ba * 0.01;
   ax[2] = ca * 0.01;
   double u[3], w[3];
-  rnd_dir(seed, u);
-  rnd_dir(seed, w);
+  fz_splitmix_dir(seed, u);
+  fz_splitmix_dir(seed, w);
   for (int k = 0; k < 3; ++k) {
     V[k] = 700.0 * u[k];
     om[k] = spin * 700.0 / ax[0] * w[k];

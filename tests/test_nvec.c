@@ -10,6 +10,7 @@
 #include <string.h>
 
 #include "nvec.h"
+#include "splitmix.h"
 
 enum { N = 14, NV = 4 };
 
@@ -18,13 +19,7 @@ typedef struct {
   N_Vector s[NV], f[NV]; /* serial and fz copies of the same data */
 } pair_set;
 
-static unsigned long long lcg = 88172645463325252ULL;
-static double urand(void) { /* xorshift64: reproducible test data */
-  lcg ^= lcg << 13;
-  lcg ^= lcg >> 7;
-  lcg ^= lcg << 17;
-  return (double)(lcg >> 11) / 9007199254740992.0;
-}
+static uint64_t rng_state = 88172645463325252ull; /* reproducible test data */
 
 static void setup(pair_set *p) {
   cr_assert_eq(SUNContext_Create(NULL, &p->ctx), 0);
@@ -33,7 +28,8 @@ static void setup(pair_set *p) {
     p->f[k] = fz_nvec_new(N, p->ctx);
     cr_assert(p->s[k] && p->f[k]);
     for (int i = 0; i < N; i++) {
-      const double v = (urand() - 0.5) * pow(10.0, 6.0 * urand() - 3.0);
+      const double v =
+          (fz_splitmix_u01(&rng_state) - 0.5) * pow(10.0, 6.0 * fz_splitmix_u01(&rng_state) - 3.0);
       NV_Ith_S(p->s[k], i) = v;
       NV_Ith_S(p->f[k], i) = v;
     }
