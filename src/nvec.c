@@ -25,9 +25,10 @@ static void op_linearsum(sunrealtype a, N_Vector x, sunrealtype b, N_Vector y, N
   const sunindextype n = LEN(x);
   const sunrealtype *xd = DAT(x), *yd = DAT(y);
   sunrealtype *zd = DAT(z);
-  if ((b == 1.0 && z == y) || (a == 1.0 && z == x)) { /* axpy: y <- a x + y (or x <- b y + x) */
-    const sunrealtype c = (b == 1.0 && z == y) ? a : b;
-    const sunrealtype *u = (b == 1.0 && z == y) ? xd : yd;
+  const int into_y = b == 1.0 && z == y;
+  if (into_y || (a == 1.0 && z == x)) { /* axpy: y <- a x + y (or x <- b y + x) */
+    const sunrealtype c = into_y ? a : b;
+    const sunrealtype *u = into_y ? xd : yd;
     if (c == 1.0)
       for (sunindextype i = 0; i < n; i++)
         zd[i] = u[i] + zd[i];

@@ -21,10 +21,12 @@
 #include <dirent.h>
 #include <fcntl.h>
 #include <math.h>
+#include <signal.h>
 #include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -106,23 +108,20 @@ typedef struct {
   char *out, *err;
 } run_result;
 
-/* Run $FZ_PROG with the NULL-terminated arguments in dir; stdout and stderr captured (through
- * dir/.stdout and dir/.stderr, removed afterwards). */
-static inline run_result fzt_run(const char *dir, const char *arg0, ...) {
+/* Start $FZ_PROG with the NULL-terminated arguments args in dir, its stdout to out_path and
+ * its stderr to err_path. fsize > 0 sets RLIMIT_FSIZE (bytes) for the child. The child's
+ * SIGXFSZ is the default, as a shell leaves it: the program itself must keep it from killing
+ * it. Returns the child's pid. */
+static inline pid_t fzt_spawn(const char *dir, const char *out_path, const char *err_path,
+                              long fsize, const char *const *args) {
   const char *prog = getenv("FZ_PROG");
   cr_assert_not_null(prog, "FZ_PROG is not set (run the tests with make test)");
   const char *argv[64];
   int n = 0;
   argv[n++] = prog;
-  va_list ap;
-  va_start(ap, arg0);
-  for (const char *a = arg0; a && n < 63; a = va_arg(ap, const char *))
-    argv[n++] = a;
-  va_end(ap);
+  for (const char *const *a = args; *a && n < 63; a++)
+    argv[n++] = *a;
   argv[n] = NULL;
-  char out_path[600], err_path[600];
-  snprintf(out_path, sizeof out_path, "%s/.stdout", dir);
-  snprintf(err_path, sizeof err_path, "%s/.stderr", dir);
   fflush(NULL);
   pid_t pid = fork();
   cr_assert(pid >= 0, "fork failed");
@@ -131,9 +130,33 @@ static inline run_result fzt_run(const char *dir, const char *arg0, ...) {
     int fe = open(err_path, O_WRONLY | O_CREAT | O_TRUNC, 0644);
     if (fo < 0 || fe < 0 || dup2(fo, 1) < 0 || dup2(fe, 2) < 0 || chdir(dir) != 0)
       _exit(127);
+    signal(SIGXFSZ, SIG_DFL);
+    if (fsize > 0) {
+      struct rlimit rl = {.rlim_cur = (rlim_t)fsize, .rlim_max = (rlim_t)fsize};
+      if (setrlimit(RLIMIT_FSIZE, &rl) != 0)
+        _exit(126);
+    }
     execv(prog, (char *const *)argv);
     _exit(127);
   }
+  return pid;
+}
+
+/* Run $FZ_PROG with the NULL-terminated arguments in dir; stdout and stderr captured (through
+ * dir/.stdout and dir/.stderr, removed afterwards). */
+static inline run_result fzt_run(const char *dir, const char *arg0, ...) {
+  const char *args[64];
+  int n = 0;
+  va_list ap;
+  va_start(ap, arg0);
+  for (const char *a = arg0; a && n < 62; a = va_arg(ap, const char *))
+    args[n++] = a;
+  va_end(ap);
+  args[n] = NULL;
+  char out_path[600], err_path[600];
+  snprintf(out_path, sizeof out_path, "%s/.stdout", dir);
+  snprintf(err_path, sizeof err_path, "%s/.stderr", dir);
+  const pid_t pid = fzt_spawn(dir, out_path, err_path, 0, args);
   int ws;
   cr_assert_eq(waitpid(pid, &ws, 0), pid);
   run_result r = {.status = WIFEXITED(ws) ? WEXITSTATUS(ws) : -1,

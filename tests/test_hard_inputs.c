@@ -115,35 +115,10 @@ static void outdir_listing(char *buf, size_t n) {
 /* Run $FZ_PROG argv[0..] (NULL-terminated) in outdir; fsize > 0 sets RLIMIT_FSIZE (bytes) for
  * the child. A run longer than RUN_TIMEOUT_S is killed and fails the test. */
 static run_result run_v(long fsize, const char *const *args) {
-  const char *prog = getenv("FZ_PROG");
-  cr_assert_not_null(prog, "FZ_PROG is not set (run the tests with make test)");
-  const char *argv[64];
-  int n = 0;
-  argv[n++] = prog;
-  for (; args[n - 1] && n < 63; n++)
-    argv[n] = args[n - 1];
-  argv[n] = NULL;
   char out_path[400], err_path[400];
   snprintf(out_path, sizeof out_path, "%s/.stdout", base);
   snprintf(err_path, sizeof err_path, "%s/.stderr", base);
-  fflush(NULL);
-  pid_t pid = fork();
-  cr_assert(pid >= 0, "fork failed");
-  if (pid == 0) {
-    int fo = open(out_path, O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    int fe = open(err_path, O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    if (fo < 0 || fe < 0 || dup2(fo, 1) < 0 || dup2(fe, 2) < 0 || chdir(outdir) != 0)
-      _exit(127);
-    /* SIGXFSZ as a shell leaves it: the program itself must keep it from killing it */
-    signal(SIGXFSZ, SIG_DFL);
-    if (fsize > 0) {
-      struct rlimit rl = {.rlim_cur = (rlim_t)fsize, .rlim_max = (rlim_t)fsize};
-      if (setrlimit(RLIMIT_FSIZE, &rl) != 0)
-        _exit(126);
-    }
-    execv(prog, (char *const *)argv);
-    _exit(127);
-  }
+  const pid_t pid = fzt_spawn(outdir, out_path, err_path, fsize, args);
   struct timespec t0, now, nap = {0, 10 * 1000 * 1000};
   clock_gettime(CLOCK_MONOTONIC, &t0);
   int ws = 0;
@@ -156,7 +131,8 @@ static run_result run_v(long fsize, const char *const *args) {
     if (now.tv_sec - t0.tv_sec > RUN_TIMEOUT_S) {
       kill(pid, SIGKILL);
       waitpid(pid, &ws, 0);
-      cr_assert_fail("%s %s ... did not finish within %d s (a hang)", prog, args[0], RUN_TIMEOUT_S);
+      cr_assert_fail("%s %s ... did not finish within %d s (a hang)", getenv("FZ_PROG"), args[0],
+                     RUN_TIMEOUT_S);
     }
     nanosleep(&nap, NULL);
   }

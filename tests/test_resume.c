@@ -77,26 +77,7 @@ static const char *cfg(const char *name, const char *extra) {
 
 /* Start $FZ_PROG with argv (NULL-terminated) in the temporary directory; stderr to errfile. */
 static pid_t start(const char *errfile, const char *const *args) {
-  const char *prog = getenv("FZ_PROG");
-  cr_assert_not_null(prog, "FZ_PROG is not set (run the tests with make test)");
-  const char *argv[32];
-  int n = 0;
-  argv[n++] = prog;
-  for (const char *const *a = args; *a && n < 31; a++)
-    argv[n++] = *a;
-  argv[n] = NULL;
-  fflush(NULL);
-  pid_t pid = fork();
-  cr_assert(pid >= 0, "fork failed");
-  if (pid == 0) {
-    int fe = open(errfile, O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    int fo = open("/dev/null", O_WRONLY);
-    if (fe < 0 || fo < 0 || dup2(fo, 1) < 0 || dup2(fe, 2) < 0 || chdir(tmpdir) != 0)
-      _exit(127);
-    execv(prog, (char *const *)argv);
-    _exit(127);
-  }
-  return pid;
+  return fzt_spawn(tmpdir, "/dev/null", errfile, 0, args);
 }
 
 static double now_s(void) {
