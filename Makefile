@@ -31,6 +31,23 @@ CFLAGS  := -std=c11 $(OPT) -g -fno-math-errno -Wall -Wextra -pedantic -Werror -D
 LDLIBS  := $(PKG_LIBS) $(SUN_LIBS) -lm
 LDFLAGS := -fopenmp
 
+# ---- hardening ----
+# The program reads files from users (configs, tables, zone files): the usual hardening of
+# Debian's dpkg-buildflags, whatever the compiler's defaults. Stack protector on every function
+# with an array or address-taken local, a position-independent executable, full RELRO (GOT
+# read-only after start-up: -z relro with -z now), and glibc's checked string and memory calls
+# (_FORTIFY_SOURCE=2, which needs optimisation, so not at OPT=-O0, and not under SAN=1, where
+# AddressSanitizer checks the plain calls more thoroughly). tests/cli/test_hardening.c checks
+# the built program.
+HARDEN_CFLAGS  := -fstack-protector-strong -fPIE
+ifeq ($(filter -O0,$(OPT))$(filter 1,$(SAN)),)
+HARDEN_CFLAGS  += -U_FORTIFY_SOURCE -D_FORTIFY_SOURCE=2
+endif
+HARDEN_LDFLAGS := -pie -Wl,-z,relro -Wl,-z,now
+CFLAGS  += $(HARDEN_CFLAGS)
+LDFLAGS += $(HARDEN_LDFLAGS)
+# ---- end of hardening ----
+
 ifeq ($(SAN),1)
 BUILD   := build/san
 CFLAGS  += -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all

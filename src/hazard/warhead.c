@@ -5,6 +5,7 @@
 
 #include <ctype.h>
 #include <math.h>
+#include <stdio.h>
 #include <string.h>
 
 /* data/explosives.csv compiled in (keep the two identical: a test compares them).
@@ -44,10 +45,11 @@ fz_status fz_explosive_lookup(const char *name, fz_explosive *out, fz_error *err
       return FZ_OK;
     }
   char known[256] = "";
-  for (int i = 0; i < N_EXPLOSIVES; i++) {
-    strncat(known, explosives[i].name, sizeof known - strlen(known) - 1);
-    if (i + 1 < N_EXPLOSIVES)
-      strncat(known, ", ", sizeof known - strlen(known) - 1);
+  size_t used = 0;
+  for (int i = 0; i < N_EXPLOSIVES && used < sizeof known; i++) {
+    const int w =
+        snprintf(known + used, sizeof known - used, "%s%s", i ? ", " : "", explosives[i].name);
+    used += w > 0 ? (size_t)w : 0;
   }
   return fz_error_set(err, FZ_EINPUT, "explosive \"%s\": unknown; known explosives: %s",
                       name ? name : "(null)", known);
