@@ -1,8 +1,16 @@
 /*
  * zonefile.c -- reading a zone file back (see zonefile.h).
+ *
+ * The file is untrusted (damaged, or made by hand): before any attribute or dataset is read
+ * its class, rank, size and type are checked, so that a read never stores more than the
+ * buffer it is given, and a dataset is read only when its values are in the file itself
+ * (no external raw-data file, no virtual mapping, no filter: an unknown filter would make
+ * HDF5 look for a plugin) and it is reached by a hard link (a soft or external link could
+ * lead anywhere, another file included).
  */
 #include "zonefile.h"
 
+#include <H5PLpublic.h>
 #include <errno.h>
 #include <hdf5_hl.h>
 #include <math.h>
@@ -10,31 +18,157 @@
 #include <string.h>
 #include <unistd.h>
 
+#define ZF_MAX_LIST 65536u        /* elements of a 1-D /metrics list */
+#define ZF_MAX_METRICS 4096u      /* datasets listed from /metrics */
+#define ZF_MAX_STRING (16u << 20) /* bytes of a string attribute (the config text) */
+
+void fz_zonefile_distrust(void) {
+  H5Eset_auto2(H5E_DEFAULT, NULL, NULL);
+  H5PLset_loading_state(0); /* fragzone uses no filter: never load code a file asks for */
+}
+
+int fz_zonefile_numeric_type(hid_t t) {
+  if (t < 0)
+    return 0;
+  const H5T_class_t c = H5Tget_class(t);
+  if (c != H5T_INTEGER && c != H5T_FLOAT)
+    return 0;
+  const hid_t known[] = {H5T_STD_I8LE,   H5T_STD_I8BE,   H5T_STD_U8LE,   H5T_STD_U8BE,
+                         H5T_STD_I16LE,  H5T_STD_I16BE,  H5T_STD_U16LE,  H5T_STD_U16BE,
+                         H5T_STD_I32LE,  H5T_STD_I32BE,  H5T_STD_U32LE,  H5T_STD_U32BE,
+                         H5T_STD_I64LE,  H5T_STD_I64BE,  H5T_STD_U64LE,  H5T_STD_U64BE,
+                         H5T_IEEE_F32LE, H5T_IEEE_F32BE, H5T_IEEE_F64LE, H5T_IEEE_F64BE};
+  for (size_t i = 0; i < sizeof known / sizeof known[0]; i++)
+    if (H5Tequal(t, known[i]) > 0)
+      return 1;
+  return 0;
+}
+
+int fz_zonefile_extent(hid_t space, int rank, hsize_t max, hsize_t *n) {
+  if (space < 0)
+    return 0;
+  const H5S_class_t c = H5Sget_simple_extent_type(space);
+  hsize_t dims[1] = {0};
+  if (c == H5S_SCALAR)
+    dims[0] = 1;
+  else if (c != H5S_SIMPLE || H5Sget_simple_extent_ndims(space) != 1 ||
+           H5Sget_simple_extent_dims(space, dims, NULL) != 1) /* ndims first: dims holds one */
+    return 0;
+  if (rank == 0 ? dims[0] != 1 : (c != H5S_SIMPLE || dims[0] > max))
+    return 0;
+  if (n)
+    *n = dims[0];
+  return 1;
+}
+
+int fz_zonefile_self_contained(hid_t ds) {
+  hid_t dcpl = ds >= 0 ? H5Dget_create_plist(ds) : H5I_INVALID_HID;
+  if (dcpl < 0)
+    return 0;
+  const H5D_layout_t l = H5Pget_layout(dcpl);
+  const int ok = (l == H5D_COMPACT || l == H5D_CONTIGUOUS || l == H5D_CHUNKED) &&
+                 H5Pget_external_count(dcpl) == 0 && H5Pget_nfilters(dcpl) == 0;
+  H5Pclose(dcpl);
+  return ok;
+}
+
+hid_t fz_zonefile_open_dataset(hid_t loc, const char *name) {
+  H5L_info_t li;
+  if (H5Lexists(loc, name, H5P_DEFAULT) <= 0 || H5Lget_info(loc, name, &li, H5P_DEFAULT) < 0 ||
+      li.type != H5L_TYPE_HARD)
+    return H5I_INVALID_HID;
+  hid_t ds = H5Dopen2(loc, name, H5P_DEFAULT);
+  if (ds >= 0 && !fz_zonefile_self_contained(ds)) {
+    H5Dclose(ds);
+    return H5I_INVALID_HID;
+  }
+  return ds;
+}
+
 int fz_zonefile_attr_double(hid_t obj, const char *name, double *v) {
   if (H5Aexists(obj, name) <= 0)
     return 0;
   hid_t a = H5Aopen(obj, name, H5P_DEFAULT);
   if (a < 0)
     return 0;
-  herr_t rc = H5Aread(a, H5T_NATIVE_DOUBLE, v);
+  hid_t t = H5Aget_type(a), sp = H5Aget_space(a);
+  double x = NAN;
+  const int ok = fz_zonefile_numeric_type(t) && fz_zonefile_extent(sp, 0, 1, NULL) &&
+                 H5Aread(a, H5T_NATIVE_DOUBLE, &x) >= 0;
+  if (sp >= 0)
+    H5Sclose(sp);
+  if (t >= 0)
+    H5Tclose(t);
   H5Aclose(a);
-  return rc >= 0;
+  if (ok)
+    *v = x;
+  return ok;
 }
 
 char *fz_zonefile_attr_string(hid_t file, const char *name) {
   if (H5Aexists_by_name(file, "/", name, H5P_DEFAULT) <= 0)
     return NULL;
-  H5T_class_t cls;
-  size_t size;
-  hsize_t dims[1] = {0};
-  if (H5LTget_attribute_info(file, "/", name, dims, &cls, &size) < 0 || cls != H5T_STRING)
+  hid_t a = H5Aopen_by_name(file, "/", name, H5P_DEFAULT, H5P_DEFAULT);
+  if (a < 0)
     return NULL;
-  char *s = calloc(1, size + 1);
-  if (s && H5LTget_attribute_string(file, "/", name, s) < 0) {
-    free(s);
-    return NULL;
+  hid_t t = H5Aget_type(a), sp = H5Aget_space(a);
+  char *s = NULL;
+  if (t >= 0 && H5Tget_class(t) == H5T_STRING && fz_zonefile_extent(sp, 0, 1, NULL)) {
+    if (H5Tis_variable_str(t) > 0) {
+      hid_t mt = H5Tcopy(H5T_C_S1);
+      char *p = NULL;
+      if (mt >= 0 && H5Tset_size(mt, H5T_VARIABLE) >= 0 && H5Aread(a, mt, &p) >= 0 && p) {
+        if (strlen(p) <= ZF_MAX_STRING)
+          s = strdup(p);
+        H5Dvlen_reclaim(mt, sp, H5P_DEFAULT, &p);
+      }
+      if (mt >= 0)
+        H5Tclose(mt);
+    } else {
+      /* a fixed-length string: read with its own type, exactly size bytes */
+      const size_t size = H5Tget_size(t);
+      if (size > 0 && size <= ZF_MAX_STRING && (s = calloc(1, size + 1)) != NULL &&
+          H5Aread(a, t, s) < 0) {
+        free(s);
+        s = NULL;
+      }
+    }
   }
+  if (sp >= 0)
+    H5Sclose(sp);
+  if (t >= 0)
+    H5Tclose(t);
+  H5Aclose(a);
   return s;
+}
+
+/* Dataset name under g as one number: 1 when read, 0 when absent or of another shape. */
+static int dataset_double(hid_t g, const char *name, double *v) {
+  hid_t ds = fz_zonefile_open_dataset(g, name);
+  if (ds < 0)
+    return 0;
+  hid_t t = H5Dget_type(ds), sp = H5Dget_space(ds);
+  double x = NAN;
+  const int ok = fz_zonefile_numeric_type(t) && fz_zonefile_extent(sp, 0, 1, NULL) &&
+                 H5Dread(ds, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, &x) >= 0;
+  if (sp >= 0)
+    H5Sclose(sp);
+  if (t >= 0)
+    H5Tclose(t);
+  H5Dclose(ds);
+  if (ok)
+    *v = x;
+  return ok;
+}
+
+/* A 1-D variable-length string dataset of at most ZF_MAX_LIST elements (*n of them). */
+static int string_list(hid_t ds, hid_t space, hsize_t *n) {
+  hid_t t = H5Dget_type(ds);
+  const int ok = t >= 0 && H5Tget_class(t) == H5T_STRING && H5Tis_variable_str(t) > 0 &&
+                 fz_zonefile_extent(space, 1, ZF_MAX_LIST, n);
+  if (t >= 0)
+    H5Tclose(t);
+  return ok;
 }
 
 static int root_attr_double(hid_t file, const char *name, double *v) {
@@ -46,20 +180,14 @@ static int root_attr_double(hid_t file, const char *name, double *v) {
   return ok;
 }
 
-/* A short string root attribute into buf (empty when absent, not a string, or too long for
- * buf: the file is untrusted). */
+/* A short string root attribute into buf (empty when absent, not one string, or too long
+ * for buf: the file is untrusted). */
 static void root_attr_string(hid_t file, const char *name, char *buf, size_t size) {
   buf[0] = '\0';
-  hsize_t dims = 0;
-  H5T_class_t cls;
-  size_t len = 0;
-  if (H5Aexists_by_name(file, "/", name, H5P_DEFAULT) <= 0 ||
-      H5LTget_attribute_info(file, "/", name, &dims, &cls, &len) < 0 || cls != H5T_STRING ||
-      len > size)
-    return;
-  if (H5LTget_attribute_string(file, "/", name, buf) < 0)
-    buf[0] = '\0';
-  buf[size - 1] = '\0';
+  char *s = fz_zonefile_attr_string(file, name);
+  if (s && strlen(s) < size)
+    snprintf(buf, size, "%s", s);
+  free(s);
 }
 
 /* Copies of n variable-length strings read from ds (NULL elements stay NULL); the HDF5
@@ -85,12 +213,18 @@ typedef struct {
   int oom;
 } list_ctx;
 
-/* One /metrics dataset into the list: a scalar with its se (and beyond_grid), or a 1-D list.
- * A dataset that cannot be opened is left out. */
+/* One /metrics dataset into the list: a scalar with its se (and beyond_grid), a 1-D list of
+ * numbers or of strings, or (any other shape or type, or not self-contained) a name without a
+ * value. A soft or external link, or a dataset that cannot be opened, is left out. */
 static herr_t read_one(hid_t g, const char *name, const H5L_info_t *info, void *user) {
-  (void)info;
   list_ctx *lc = user;
   fz_zonefile *zf = lc->zf;
+  if (info->type != H5L_TYPE_HARD)
+    return 0;
+  if (zf->n_metrics >= ZF_MAX_METRICS) {
+    zf->metrics_incomplete = 1;
+    return 1; /* stop: a zone file has a few dozen */
+  }
   hid_t ds = H5Dopen2(g, name, H5P_DEFAULT);
   if (ds < 0)
     return 0;
@@ -108,14 +242,12 @@ static herr_t read_one(hid_t g, const char *name, const H5L_info_t *info, void *
   memset(m, 0, sizeof *m);
   m->name = copy;
   m->value = m->se = NAN;
+  m->kind = FZ_ZF_OTHER;
   hid_t type = H5Dget_type(ds), space = H5Dget_space(ds);
-  const int rank = space >= 0 ? H5Sget_simple_extent_ndims(space) : -1;
-  hsize_t n = 1;
-  if (rank == 1)
-    H5Sget_simple_extent_dims(space, &n, NULL);
-  const H5T_class_t cls = type >= 0 ? H5Tget_class(type) : H5T_NO_CLASS;
+  const int own = fz_zonefile_self_contained(ds), numeric = fz_zonefile_numeric_type(type);
+  hsize_t n = 0;
   int rc = 0;
-  if (rank == 0 && (cls == H5T_FLOAT || cls == H5T_INTEGER)) {
+  if (own && numeric && H5Sget_simple_extent_type(space) == H5S_SCALAR) {
     double bg = NAN;
     m->kind = FZ_ZF_SCALAR;
     H5Dread(ds, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, &m->value);
@@ -125,21 +257,19 @@ static herr_t read_one(hid_t g, const char *name, const H5L_info_t *info, void *
     double ex = 0, re = 0;
     m->exact = fz_zonefile_attr_double(ds, "exact", &ex) && ex != 0;
     m->ring_edge = fz_zonefile_attr_double(ds, "ring_edge", &re) && re != 0;
-  } else if (rank == 1 && cls == H5T_STRING) {
+  } else if (own && string_list(ds, space, &n)) {
     m->kind = FZ_ZF_STRINGS;
     m->n = (size_t)n;
     const int got = read_strings(ds, space, m->n, &m->strings);
     m->ok = got == 1;
     rc = got < 0 ? -1 : 0;
-  } else if (rank == 1) {
+  } else if (own && numeric && fz_zonefile_extent(space, 1, ZF_MAX_LIST, &n)) {
     m->kind = FZ_ZF_NUMBERS;
     m->n = (size_t)n;
     m->numbers = malloc((n ? n : 1) * sizeof *m->numbers);
     m->ok = m->numbers && (n == 0 || H5Dread(ds, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT,
                                              m->numbers) >= 0);
     rc = m->numbers ? 0 : -1;
-  } else {
-    m->kind = FZ_ZF_OTHER;
   }
   if (type >= 0)
     H5Tclose(type);
@@ -152,23 +282,25 @@ static herr_t read_one(hid_t g, const char *name, const H5L_info_t *info, void *
 }
 
 /* The failed flights by reason, from /metrics/failure_reasons and failure_counts; none
- * when either cannot be read. */
+ * when either cannot be read or their lengths differ. */
 static int read_failures(hid_t g, fz_zonefile *zf) {
-  H5LTread_dataset_double(g, "flights_failed", &zf->flights_failed);
-  H5LTread_dataset_double(g, "flights", &zf->flights);
-  hsize_t n = 0;
-  hid_t ds = H5Lexists(g, "failure_reasons", H5P_DEFAULT) > 0
-                 ? H5Dopen2(g, "failure_reasons", H5P_DEFAULT)
-                 : H5I_INVALID_HID;
+  dataset_double(g, "flights_failed", &zf->flights_failed);
+  dataset_double(g, "flights", &zf->flights);
+  hsize_t n = 0, nc = 0;
+  hid_t ds = fz_zonefile_open_dataset(g, "failure_reasons");
   hid_t sp = ds >= 0 ? H5Dget_space(ds) : H5I_INVALID_HID;
-  if (sp >= 0 && H5Sget_simple_extent_ndims(sp) == 1)
-    H5Sget_simple_extent_dims(sp, &n, NULL);
+  hid_t cds = fz_zonefile_open_dataset(g, "failure_counts");
+  hid_t csp = cds >= 0 ? H5Dget_space(cds) : H5I_INVALID_HID;
+  hid_t ct = cds >= 0 ? H5Dget_type(cds) : H5I_INVALID_HID;
+  const int shapes = string_list(ds, sp, &n) && ct >= 0 && H5Tget_class(ct) == H5T_INTEGER &&
+                     fz_zonefile_numeric_type(ct) && fz_zonefile_extent(csp, 1, ZF_MAX_LIST, &nc) &&
+                     nc == n;
   int rc = 0;
-  if (n > 0) {
+  if (shapes && n > 0) {
     char **names = NULL;
     int *counts = calloc(n, sizeof *counts);
     const int got = counts ? read_strings(ds, sp, (size_t)n, &names) : -1;
-    if (got == 1 && H5LTread_dataset_int(g, "failure_counts", counts) >= 0) {
+    if (got == 1 && H5Dread(cds, H5T_NATIVE_INT, H5S_ALL, H5S_ALL, H5P_DEFAULT, counts) >= 0) {
       zf->failure_reasons = names;
       zf->failure_counts = counts;
       zf->n_failures = (size_t)n;
@@ -180,6 +312,12 @@ static int read_failures(hid_t g, fz_zonefile *zf) {
       rc = got < 0 ? -1 : 0;
     }
   }
+  if (ct >= 0)
+    H5Tclose(ct);
+  if (csp >= 0)
+    H5Sclose(csp);
+  if (cds >= 0)
+    H5Dclose(cds);
   if (sp >= 0)
     H5Sclose(sp);
   if (ds >= 0)
@@ -189,7 +327,7 @@ static int read_failures(hid_t g, fz_zonefile *zf) {
 
 fz_status fz_zonefile_read(const char *path, fz_zonefile *zf, fz_error *err) {
   memset(zf, 0, sizeof *zf);
-  H5Eset_auto2(H5E_DEFAULT, NULL, NULL);
+  fz_zonefile_distrust();
   if (access(path, R_OK) != 0)
     return fz_error_set(err, FZ_EINPUT, "%s: cannot read the file: %s", path, strerror(errno));
   if (H5Fis_hdf5(path) <= 0)
@@ -198,12 +336,17 @@ fz_status fz_zonefile_read(const char *path, fz_zonefile *zf, fz_error *err) {
   hid_t file = H5Fopen(path, H5F_ACC_RDONLY, H5P_DEFAULT);
   if (file < 0)
     return fz_error_set(err, FZ_EINPUT, "%s: cannot open the HDF5 file", path);
-  if (H5Aexists_by_name(file, "/", "fragzone_version", H5P_DEFAULT) <= 0 ||
-      H5Lexists(file, "metrics", H5P_DEFAULT) <= 0) {
+  char *version = fz_zonefile_attr_string(file, "fragzone_version");
+  H5L_info_t li;
+  const int metrics = H5Lexists(file, "metrics", H5P_DEFAULT) > 0 &&
+                      H5Lget_info(file, "metrics", &li, H5P_DEFAULT) >= 0 &&
+                      li.type == H5L_TYPE_HARD;
+  free(version);
+  if (!version || !metrics) {
     H5Fclose(file);
     return fz_error_set(err, FZ_EINPUT,
-                        "%s: not a fragzone hazard file (no fragzone_version attribute or no "
-                        "/metrics group; made by 'fragzone hazard'?)",
+                        "%s: not a fragzone hazard file (no fragzone_version string attribute "
+                        "or no /metrics group; made by 'fragzone hazard'?)",
                         path);
   }
   hid_t g = H5Gopen2(file, "metrics", H5P_DEFAULT);
@@ -235,7 +378,7 @@ fz_status fz_zonefile_read(const char *path, fz_zonefile *zf, fz_error *err) {
   list_ctx lc = {.zf = zf, .oom = 0};
   hsize_t idx = 0;
   herr_t it = H5Literate(g, H5_INDEX_NAME, H5_ITER_INC, &idx, read_one, &lc);
-  zf->metrics_incomplete = it < 0;
+  zf->metrics_incomplete = zf->metrics_incomplete || it < 0;
   const int failures = lc.oom ? 0 : read_failures(g, zf);
   H5Gclose(g);
   H5Fclose(file);

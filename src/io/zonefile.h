@@ -6,8 +6,9 @@
  *
  * A zone file read back is untrusted input: a missing file, a file that is not HDF5 or
  * not a fragzone hazard file is FZ_EINPUT with a message naming it. Inside a valid file a
- * dataset or attribute that cannot be read is reported as absent (NaN, `ok` = 0), never
- * guessed.
+ * dataset or attribute that cannot be read, or is not of the shape and type fragzone writes
+ * (each is checked for class, rank, size and type before it is read), is reported as absent
+ * (NaN, `ok` = 0), never guessed.
  */
 #ifndef FZ_ZONEFILE_H
 #define FZ_ZONEFILE_H
@@ -68,13 +69,27 @@ typedef struct {
 fz_status fz_zonefile_read(const char *path, fz_zonefile *zf, fz_error *err);
 void fz_zonefile_free(fz_zonefile *zf);
 
-/* Attribute readers of the zone file and its partial file (h5stream.c's resume). */
+/* Checked readers of untrusted HDF5 files: the zone file and the partial file (h5stream.c's
+ * resume). */
 
-/** Attribute name of object obj as a double: 1 when read, 0 when absent or unreadable
- *  (*v is then untouched). */
+/** HDF5 set up for untrusted files: no error stack printed, no filter plugin ever loaded. */
+void fz_zonefile_distrust(void);
+/** Whether t is a standard integer or IEEE float type (1 to 8 bytes, either byte order). */
+int fz_zonefile_numeric_type(hid_t t);
+/** Whether space holds exactly one element (rank 0: a scalar or a 1-D space of one), or
+ *  (rank 1) is 1-D with at most max elements; *n (if not NULL) gets the count. */
+int fz_zonefile_extent(hid_t space, int rank, hsize_t max, hsize_t *n);
+/** Whether dataset ds keeps its values in the file: a compact, contiguous or chunked
+ *  layout, no external raw-data file and no filter. */
+int fz_zonefile_self_contained(hid_t ds);
+/** Dataset name under loc when it is a hard link to a self-contained dataset, else
+ *  H5I_INVALID_HID. */
+hid_t fz_zonefile_open_dataset(hid_t loc, const char *name);
+/** Attribute name of object obj as a double: 1 when read, 0 when absent, unreadable or not
+ *  one number (*v is then untouched). */
 int fz_zonefile_attr_double(hid_t obj, const char *name, double *v);
-/** String attribute name of the root group of file, malloc'd; NULL when absent, not a
- *  string or unreadable. */
+/** String attribute name of the root group of file (one fixed or variable-length string of
+ *  at most 16 MiB), malloc'd; NULL when absent, not such a string or unreadable. */
 char *fz_zonefile_attr_string(hid_t file, const char *name);
 
 #endif

@@ -1,0 +1,279 @@
+/*
+ * test_zonefile.c -- the zone file reader (src/io/zonefile.c) on files that are damaged or
+ * made by hand: a real zone file from $FZ_PROG, changed with the HDF5 C API so that an
+ * attribute or dataset has another class, rank, size or type than fragzone writes, or is
+ * reached through a link to elsewhere. Each is read in this process (so that under
+ * `make test SAN=1` AddressSanitizer sees every read) and must come back as absent or
+ * refused, never read past its buffer, never followed out of the file, never hang.
+ */
+#include <criterion/criterion.h>
+
+#include "fz_test.h"
+#include "zonefile.h"
+
+#include <hdf5.h>
+#include <hdf5_hl.h>
+
+#include <math.h>
+#include <stdio.h>
+#include <string.h>
+#include <sys/stat.h>
+
+static char tmpdir[256];
+
+static const char *tmp(const char *name) {
+  return fzt_path(tmpdir, name);
+}
+
+/* A tiny hazard run: 8 point-mass flights on a 10 x 10 grid, a fraction of a second. */
+static const char tiny_cfg[] =
+    "munition = { burst = [0.0, 0.0, 1.0]; };\n"
+    "explosive = { gurney = 300.0; detonation = 6900.0; density = 1630.0; mott_b = 3.7; };\n"
+    "segments = ( { x0_mm = -50.0; x1_mm = 50.0; d_out_mm = [60.0, 60.0]; t_wall_mm = 5.0; } );\n"
+    "fragments = { m_min_g = 0.1; m_max_g = 50.0; strata = 2; omega_max_rev_s = 0.0; };\n"
+    "simulation = { samples = 8; seed = 3; aero = \"point-mass\"; };\n"
+    "zone = { half_extent = 20.0; cell = 4.0; dr = 4.0; n_r = 5; n_phi = 4; groups = 2; };\n";
+
+static void make_zone(void) {
+  fzt_make_tmpdir(tmpdir, sizeof tmpdir, "/tmp/fz_zonefile_XXXXXX");
+  H5Eset_auto2(H5E_DEFAULT, NULL, NULL);
+  write_file(tmp("tiny.cfg"), tiny_cfg);
+  run_result r = fzt_run(tmpdir, "hazard", "tiny.cfg", "-o", "zone.h5", NULL);
+  cr_assert_eq(r.status, 0, "%s", r.err);
+  run_free(&r);
+}
+
+static void remove_tmpdir(void) {
+  fzt_remove_flat_dir(tmpdir);
+}
+
+TestSuite(zonefile, .init = make_zone, .fini = remove_tmpdir, .timeout = 60);
+
+static hid_t open_rw(void) {
+  hid_t f = H5Fopen(tmp("zone.h5"), H5F_ACC_RDWR, H5P_DEFAULT);
+  cr_assert(f >= 0);
+  return f;
+}
+
+/* Replace attribute name of obj (under loc) by n doubles, all 0x4141414141414141 as bytes. */
+static void attr_of_n_doubles(hid_t loc, const char *obj, const char *name, size_t n) {
+  double v[64];
+  memset(v, 0x41, sizeof v);
+  cr_assert(n <= 64);
+  if (H5Aexists_by_name(loc, obj, name, H5P_DEFAULT) > 0)
+    cr_assert(H5Adelete_by_name(loc, obj, name, H5P_DEFAULT) >= 0);
+  cr_assert(H5LTset_attribute_double(loc, obj, name, v, n) >= 0);
+}
+
+/* Replace dataset name of group g by one made with space and dcpl (n doubles of data). */
+static void replace_dataset(hid_t g, const char *name, hid_t type, hid_t space, hid_t dcpl,
+                            const void *data) {
+  if (H5Lexists(g, name, H5P_DEFAULT) > 0)
+    cr_assert(H5Ldelete(g, name, H5P_DEFAULT) >= 0);
+  hid_t ds = H5Dcreate2(g, name, type, space, H5P_DEFAULT, dcpl, H5P_DEFAULT);
+  cr_assert(ds >= 0, "cannot create %s", name);
+  if (data)
+    cr_assert(H5Dwrite(ds, type, H5S_ALL, H5S_ALL, H5P_DEFAULT, data) >= 0);
+  H5Dclose(ds);
+}
+
+static const fz_zf_metric *find_metric(const fz_zonefile *zf, const char *name) {
+  for (size_t i = 0; i < zf->n_metrics; i++)
+    if (strcmp(zf->metrics[i].name, name) == 0)
+      return &zf->metrics[i];
+  return NULL;
+}
+
+/* Read the changed file: FZ_OK expected (the damage is in one value, reported absent). */
+static void read_ok(fz_zonefile *zf) {
+  fz_error err;
+  fz_status st = fz_zonefile_read(tmp("zone.h5"), zf, &err);
+  cr_assert_eq(st, FZ_OK, "%s", err.msg);
+}
+
+Test(zonefile, a_root_attribute_of_24_numbers_is_absent_not_read_over_its_neighbours) {
+  hid_t f = open_rw();
+  attr_of_n_doubles(f, "/", "samples", 24);
+  attr_of_n_doubles(f, "/", "wall_s", 24);
+  H5Fclose(f);
+  fz_zonefile zf;
+  read_ok(&zf);
+  cr_expect(isnan(zf.samples) && isnan(zf.wall_s), "samples %g, wall_s %g", zf.samples, zf.wall_s);
+  cr_expect_eq(zf.rounds, 1.0, "the fields after samples are intact");
+  cr_expect_gt(zf.n_metrics, 10);
+  fz_zonefile_free(&zf);
+}
+
+Test(zonefile, a_metric_se_of_24_numbers_is_absent) {
+  hid_t f = open_rw();
+  attr_of_n_doubles(f, "/metrics/max_range_m", "se", 24);
+  attr_of_n_doubles(f, "/metrics/hfd_ground_m", "beyond_grid", 24);
+  H5Fclose(f);
+  fz_zonefile zf;
+  read_ok(&zf);
+  const fz_zf_metric *m = find_metric(&zf, "max_range_m"), *h = find_metric(&zf, "hfd_ground_m");
+  cr_assert(m && h);
+  cr_expect(!m->has_se && isnan(m->se), "se read: %g", m->se);
+  cr_expect(!h->has_beyond, "beyond_grid read");
+  cr_expect(isfinite(m->value), "the value itself is read");
+  fz_zonefile_free(&zf);
+}
+
+Test(zonefile, flights_of_24_numbers_are_absent) {
+  hid_t f = open_rw();
+  hsize_t n = 24;
+  double v[24];
+  memset(v, 0x41, sizeof v);
+  hid_t g = H5Gopen2(f, "metrics", H5P_DEFAULT), sp = H5Screate_simple(1, &n, NULL);
+  replace_dataset(g, "flights_failed", H5T_NATIVE_DOUBLE, sp, H5P_DEFAULT, v);
+  H5Sclose(sp);
+  H5Gclose(g);
+  H5Fclose(f);
+  fz_zonefile zf;
+  read_ok(&zf);
+  cr_expect_eq(zf.flights_failed, 0.0, "absent: 0 (%g)", zf.flights_failed);
+  cr_expect_eq(zf.flights, 8.0);
+  fz_zonefile_free(&zf);
+}
+
+Test(zonefile, failure_counts_longer_than_the_reasons_are_not_read) {
+  hid_t f = open_rw();
+  hid_t g = H5Gopen2(f, "metrics", H5P_DEFAULT);
+  hsize_t one = 1, many = 4096;
+  hid_t st = H5Tcopy(H5T_C_S1);
+  H5Tset_size(st, H5T_VARIABLE);
+  const char *reason[1] = {"CV_TOO_MUCH_WORK"};
+  hid_t sp1 = H5Screate_simple(1, &one, NULL), spn = H5Screate_simple(1, &many, NULL);
+  static int counts[4096];
+  for (int i = 0; i < 4096; i++)
+    counts[i] = 0x41414141;
+  replace_dataset(g, "failure_reasons", st, sp1, H5P_DEFAULT, reason);
+  replace_dataset(g, "failure_counts", H5T_NATIVE_INT, spn, H5P_DEFAULT, counts);
+  H5Sclose(sp1);
+  H5Sclose(spn);
+  H5Tclose(st);
+  H5Gclose(g);
+  H5Fclose(f);
+  fz_zonefile zf;
+  read_ok(&zf);
+  cr_expect_eq(zf.n_failures, 0, "%zu failures read", zf.n_failures);
+  fz_zonefile_free(&zf);
+}
+
+Test(zonefile, a_fragzone_version_of_several_strings_is_not_a_fragzone_file) {
+  hid_t f = open_rw();
+  cr_assert(H5Adelete(f, "fragzone_version") >= 0);
+  hsize_t n = 40;
+  hid_t t = H5Tcopy(H5T_C_S1), sp = H5Screate_simple(1, &n, NULL);
+  H5Tset_size(t, 64);
+  static char text[40][64];
+  memset(text, 'A', sizeof text);
+  hid_t a = H5Acreate2(f, "fragzone_version", t, sp, H5P_DEFAULT, H5P_DEFAULT);
+  cr_assert(a >= 0 && H5Awrite(a, t, text) >= 0);
+  H5Aclose(a);
+  H5Sclose(sp);
+  H5Tclose(t);
+  cr_expect_null(fz_zonefile_attr_string(f, "fragzone_version"));
+  H5Fclose(f);
+  fz_zonefile zf;
+  fz_error err;
+  cr_expect_eq(fz_zonefile_read(tmp("zone.h5"), &zf, &err), FZ_EINPUT);
+  cr_expect(strstr(err.msg, "not a fragzone hazard file") != NULL, "%s", err.msg);
+  fz_zonefile_free(&zf);
+}
+
+Test(zonefile, a_ground_attribute_of_several_strings_is_absent) {
+  hid_t f = open_rw();
+  if (H5Aexists(f, "ground") > 0)
+    cr_assert(H5Adelete(f, "ground") >= 0);
+  hsize_t n = 40;
+  hid_t t = H5Tcopy(H5T_C_S1), sp = H5Screate_simple(1, &n, NULL);
+  H5Tset_size(t, 16); /* each fits the reader's 32 bytes; 40 of them do not */
+  static char text[40][16];
+  memset(text, 'A', sizeof text);
+  hid_t a = H5Acreate2(f, "ground", t, sp, H5P_DEFAULT, H5P_DEFAULT);
+  cr_assert(a >= 0 && H5Awrite(a, t, text) >= 0);
+  H5Aclose(a);
+  H5Sclose(sp);
+  H5Tclose(t);
+  H5Fclose(f);
+  fz_zonefile zf;
+  read_ok(&zf);
+  cr_expect_str_empty(zf.ground);
+  cr_expect_gt(zf.n_metrics, 10, "the rest of the file is read");
+  fz_zonefile_free(&zf);
+}
+
+Test(zonefile, a_variable_length_string_attribute_is_read_as_its_text) {
+  hid_t f = open_rw();
+  hid_t t = H5Tcopy(H5T_C_S1), sp = H5Screate(H5S_SCALAR);
+  H5Tset_size(t, H5T_VARIABLE);
+  const char *text = "a variable-length string";
+  hid_t a = H5Acreate2(f, "vl_note", t, sp, H5P_DEFAULT, H5P_DEFAULT);
+  cr_assert(a >= 0 && H5Awrite(a, t, &text) >= 0);
+  H5Aclose(a);
+  H5Sclose(sp);
+  H5Tclose(t);
+  char *s = fz_zonefile_attr_string(f, "vl_note");
+  cr_expect(s && strcmp(s, text) == 0, "read '%s'", s ? s : "(null)");
+  free(s);
+  H5Fclose(f);
+}
+
+Test(zonefile, metrics_through_an_external_link_are_refused) {
+  /* /metrics replaced by a link into another file: the reader stays in the file it was given */
+  hid_t other = H5Fcreate(tmp("other.h5"), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
+  cr_assert(other >= 0);
+  H5Gclose(H5Gcreate2(other, "m", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT));
+  H5Fclose(other);
+  hid_t f = open_rw();
+  cr_assert(H5Ldelete(f, "metrics", H5P_DEFAULT) >= 0);
+  cr_assert(H5Lcreate_external("other.h5", "/m", f, "metrics", H5P_DEFAULT, H5P_DEFAULT) >= 0);
+  H5Fclose(f);
+  fz_zonefile zf;
+  fz_error err;
+  cr_expect_eq(fz_zonefile_read(tmp("zone.h5"), &zf, &err), FZ_EINPUT);
+  fz_zonefile_free(&zf);
+}
+
+Test(zonefile, a_metric_stored_in_an_external_fifo_is_not_read) {
+  /* raw data in an external file that is a FIFO: reading it would block for ever */
+  cr_assert_eq(mkfifo(tmp("fifo"), 0600), 0);
+  char fifo[600];
+  snprintf(fifo, sizeof fifo, "%s", tmp("fifo"));
+  hid_t f = open_rw();
+  hid_t g = H5Gopen2(f, "metrics", H5P_DEFAULT);
+  hid_t dcpl = H5Pcreate(H5P_DATASET_CREATE), sp = H5Screate(H5S_SCALAR);
+  cr_assert(H5Pset_external(dcpl, fifo, 0, 8) >= 0);
+  replace_dataset(g, "max_range_m", H5T_NATIVE_DOUBLE, sp, dcpl, NULL);
+  H5Pclose(dcpl);
+  H5Sclose(sp);
+  H5Gclose(g);
+  H5Fclose(f);
+  fz_zonefile zf;
+  read_ok(&zf);
+  const fz_zf_metric *m = find_metric(&zf, "max_range_m");
+  cr_assert_not_null(m);
+  cr_expect_eq(m->kind, FZ_ZF_OTHER, "an external dataset is named, not read");
+  fz_zonefile_free(&zf);
+}
+
+Test(zonefile, a_metric_list_of_2_to_the_40_numbers_is_not_allocated) {
+  /* a chunked dataset declares 2^40 elements in a few bytes of metadata */
+  hid_t f = open_rw();
+  hid_t g = H5Gopen2(f, "metrics", H5P_DEFAULT);
+  hsize_t n = (hsize_t)1 << 40, chunk = 1024;
+  hid_t dcpl = H5Pcreate(H5P_DATASET_CREATE), sp = H5Screate_simple(1, &n, NULL);
+  cr_assert(H5Pset_chunk(dcpl, 1, &chunk) >= 0);
+  replace_dataset(g, "huge", H5T_NATIVE_DOUBLE, sp, dcpl, NULL);
+  H5Pclose(dcpl);
+  H5Sclose(sp);
+  H5Gclose(g);
+  H5Fclose(f);
+  fz_zonefile zf;
+  read_ok(&zf);
+  const fz_zf_metric *m = find_metric(&zf, "huge");
+  cr_assert_not_null(m);
+  cr_expect_eq(m->kind, FZ_ZF_OTHER);
+  fz_zonefile_free(&zf);
+}
