@@ -110,6 +110,15 @@ herr_t fz_h5_close_file(hid_t file) {
   return rc;
 }
 
+hid_t fz_h5_fapl(void) {
+  hid_t fapl = H5Pcreate(H5P_FILE_ACCESS);
+  if (fapl >= 0 && H5Pset_libver_bounds(fapl, H5F_LIBVER_V18, H5F_LIBVER_V18) < 0) {
+    H5Pclose(fapl);
+    return H5I_INVALID_HID;
+  }
+  return fapl;
+}
+
 fz_status fz_h5_create(fz_h5_file *f, const char *path, fz_error *err) {
   fz_h5_init();
   /* our messages name the file and object; HDF5's stack dump would only add noise */
@@ -123,7 +132,7 @@ fz_status fz_h5_create(fz_h5_file *f, const char *path, fz_error *err) {
   /* strong close degree: H5Fclose closes every object still open, so the close in
    * fz_h5_finish really writes the file out and its status is the final one (with the default,
    * a forgotten group would keep the file open until exit, after the rename) */
-  hid_t fapl = H5Pcreate(H5P_FILE_ACCESS);
+  hid_t fapl = fz_h5_fapl();
   if (fapl < 0 || H5Pset_fclose_degree(fapl, H5F_CLOSE_STRONG) < 0) {
     if (fapl >= 0)
       H5Pclose(fapl);

@@ -37,6 +37,13 @@ void fz_h5_init(void);
 /** H5Fclose that records a failure for fz_h5_init's exit handler; never touch file again. */
 herr_t fz_h5_close_file(hid_t file);
 
+/** File access properties of every file fragzone writes: the HDF5 1.8 format (superblock 2,
+ *  object headers 2), whose metadata carry checksums, so that a damaged header in a file read
+ *  back is refused by HDF5 instead of decoded (the 1.6 default format has none, and a flipped
+ *  byte in an attribute's header crashed H5Aexists_by_name); readable by HDF5 1.8 and later.
+ *  Not 1.10's format: its superblock 3 marks a file open for writing, and a run killed with
+ *  it open could not be reopened to resume. H5I_INVALID_HID on failure; H5Pclose it. */
+hid_t fz_h5_fapl(void);
 /** Create the temporary file for path (truncating any stale temporary). */
 fz_status fz_h5_create(fz_h5_file *f, const char *path, fz_error *err);
 /** Flush, close and fsync the temporary (on failure it is deleted and FZ_EIO returned). */

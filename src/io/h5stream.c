@@ -163,7 +163,10 @@ fz_status fz_h5s_create(fz_h5s_file *f, const char *path, const char *config_tex
   if (st != FZ_OK)
     return st;
   f->state_bytes = state_bytes;
-  f->file = H5Fcreate(f->partial, H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
+  hid_t fapl = fz_h5_fapl();
+  f->file = fapl >= 0 ? H5Fcreate(f->partial, H5F_ACC_TRUNC, H5P_DEFAULT, fapl) : H5I_INVALID_HID;
+  if (fapl >= 0)
+    H5Pclose(fapl);
   if (f->file < 0)
     return fz_error_set(err, FZ_EIO, "%s: cannot create the HDF5 file (is the directory writable?)",
                         f->partial);

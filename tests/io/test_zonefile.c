@@ -277,3 +277,50 @@ Test(zonefile, a_metric_list_of_2_to_the_40_numbers_is_not_allocated) {
   cr_expect_eq(m->kind, FZ_ZF_OTHER);
   fz_zonefile_free(&zf);
 }
+
+/* The file's bytes (malloc'd) into *n. */
+static unsigned char *slurp(const char *path, size_t *n) {
+  FILE *f = fopen(path, "rb");
+  cr_assert_not_null(f);
+  cr_assert_eq(fseek(f, 0, SEEK_END), 0);
+  *n = (size_t)ftell(f);
+  rewind(f);
+  unsigned char *b = malloc(*n);
+  cr_assert_not_null(b);
+  cr_assert_eq(fread(b, 1, *n, f), *n);
+  fclose(f);
+  return b;
+}
+
+Test(zonefile, a_flipped_byte_in_the_header_of_an_attribute_is_refused_not_decoded) {
+  /* the attribute message holding fragzone_version: its sizes and flags sit just before the
+   * name; in HDF5's 1.6 format (no checksums) a flipped size made HDF5 decode garbage and crash
+   * in H5Aexists_by_name. fragzone writes the 1.8 format, whose metadata carry checksums. */
+  size_t n;
+  unsigned char *b = slurp(tmp("zone.h5"), &n);
+  size_t at = 0;
+  while (at + 16 <= n && memcmp(b + at, "fragzone_version", 16) != 0)
+    at++;
+  cr_assert(at + 16 <= n, "no fragzone_version in the file");
+  cr_assert_gt(at, 32);
+  int refused = 0;
+  for (size_t off = at - 32; off < at + 16; off++) {
+    const unsigned char flips[2] = {0xff, 0x80};
+    for (int k = 0; k < 2; k++) {
+      b[off] ^= flips[k];
+      FILE *f = fopen(tmp("flipped.h5"), "wb");
+      cr_assert(f && fwrite(b, 1, n, f) == n && fclose(f) == 0);
+      b[off] ^= flips[k];
+      /* as the user runs it: HDF5's decoding of garbage crashes or not depending on the
+       * process's memory, so the program is run, not the reader in this process */
+      run_result r = fzt_run(tmpdir, "report", "flipped.h5", NULL);
+      cr_expect(r.status == 0 || r.status == 2, "offset %zd: exit %d", (ssize_t)(off - at),
+                r.status);
+      refused += r.status == 2;
+      run_free(&r);
+    }
+  }
+  /* the flips in the name itself and in the message header are found by the checksum */
+  cr_expect_gt(refused, 48, "only %d of 96 damaged files refused", refused);
+  free(b);
+}
