@@ -230,11 +230,61 @@ static void first_difference(const char *a, const char *b, char *out, size_t n) 
            la, nb > 100 ? 100 : nb, lb);
 }
 
+/* Dataset path of the partial file when it is a hard link to a self-contained 1-D dataset
+ * of exactly n elements of type (the checkpoint's images and marker), else H5I_INVALID_HID. */
+static hid_t checked_dataset(hid_t file, const char *path, hid_t type, hsize_t n) {
+  H5L_info_t li;
+  if (H5Lexists(file, "checkpoint", H5P_DEFAULT) <= 0 ||
+      H5Lget_info(file, "checkpoint", &li, H5P_DEFAULT) < 0 || li.type != H5L_TYPE_HARD)
+    return H5I_INVALID_HID;
+  hid_t g = H5Gopen2(file, "checkpoint", H5P_DEFAULT);
+  hid_t ds = g >= 0 ? fz_zonefile_open_dataset(g, strchr(path, '/') + 1) : H5I_INVALID_HID;
+  if (g >= 0)
+    H5Gclose(g);
+  hid_t t = ds >= 0 ? H5Dget_type(ds) : H5I_INVALID_HID;
+  hid_t sp = ds >= 0 ? H5Dget_space(ds) : H5I_INVALID_HID;
+  hsize_t have = 0;
+  const int ok =
+      t >= 0 && H5Tequal(t, type) > 0 && fz_zonefile_extent(sp, 1, n, &have) && have == n;
+  if (sp >= 0)
+    H5Sclose(sp);
+  if (t >= 0)
+    H5Tclose(t);
+  if (!ok && ds >= 0) {
+    H5Dclose(ds);
+    ds = H5I_INVALID_HID;
+  }
+  return ds;
+}
+
+/* Column name of /fragments (group g) opened with dapl when it is a hard link to a
+ * self-contained, chunked, extendable dataset of type, else H5I_INVALID_HID. */
+static hid_t checked_column(hid_t g, const char *name, hid_t type, hid_t dapl) {
+  H5L_info_t li;
+  if (H5Lexists(g, name, H5P_DEFAULT) <= 0 || H5Lget_info(g, name, &li, H5P_DEFAULT) < 0 ||
+      li.type != H5L_TYPE_HARD)
+    return H5I_INVALID_HID;
+  hid_t ds = H5Dopen2(g, name, dapl);
+  hid_t t = ds >= 0 ? H5Dget_type(ds) : H5I_INVALID_HID;
+  hid_t dcpl = ds >= 0 ? H5Dget_create_plist(ds) : H5I_INVALID_HID;
+  const int ok = ds >= 0 && fz_zonefile_self_contained(ds) && t >= 0 && H5Tequal(t, type) > 0 &&
+                 dcpl >= 0 && H5Pget_layout(dcpl) == H5D_CHUNKED;
+  if (dcpl >= 0)
+    H5Pclose(dcpl);
+  if (t >= 0)
+    H5Tclose(t);
+  if (!ok && ds >= 0) {
+    H5Dclose(ds);
+    ds = H5I_INVALID_HID;
+  }
+  return ds;
+}
+
 fz_status fz_h5s_resume(fz_h5s_file *f, const char *path, const char *resume_config,
                         const char *resume_settings, size_t state_bytes, const fz_h5s_col *cols,
                         int ncols, void *state, fz_h5s_meta *meta, int *found, fz_error *err) {
-  fz_h5_init(); /* HDF5 1.10 crashes at exit after a failed close: see h5out.h */
-  H5Eset_auto2(H5E_DEFAULT, NULL, NULL);
+  fz_h5_init();           /* HDF5 1.10 crashes at exit after a failed close: see h5out.h */
+  fz_zonefile_distrust(); /* the partial file is read back: untrusted like any input */
   signal(SIGXFSZ, SIG_IGN);
   reset(f);
   *found = 0;
@@ -282,26 +332,18 @@ fz_status fz_h5s_resume(fz_h5s_file *f, const char *path, const char *resume_con
     fz_h5s_close(f);
     return st;
   }
-  if ((f->state[0] = H5Dopen2(f->file, "checkpoint/state0", H5P_DEFAULT)) < 0 ||
-      (f->state[1] = H5Dopen2(f->file, "checkpoint/state1", H5P_DEFAULT)) < 0 ||
-      (f->marker = H5Dopen2(f->file, "checkpoint/marker", H5P_DEFAULT)) < 0) {
+  if ((f->state[0] = checked_dataset(f->file, "checkpoint/state0", H5T_STD_U8LE, state_bytes)) <
+          0 ||
+      (f->state[1] = checked_dataset(f->file, "checkpoint/state1", H5T_STD_U8LE, state_bytes)) <
+          0 ||
+      (f->marker = checked_dataset(f->file, "checkpoint/marker", H5T_STD_I64LE, MARKER_WORDS)) <
+          0) {
     fz_h5s_close(f);
-    return fz_error_set(err, FZ_EINPUT, "--resume: %s: /checkpoint is incomplete", f->partial);
-  }
-  for (int i = 0; i < 2; i++) {
-    hid_t sp = H5Dget_space(f->state[i]);
-    hsize_t n = 0;
-    if (sp >= 0)
-      H5Sget_simple_extent_dims(sp, &n, NULL);
-    if (sp >= 0)
-      H5Sclose(sp);
-    if (n != state_bytes) {
-      fz_h5s_close(f);
-      return fz_error_set(err, FZ_EINPUT,
-                          "--resume: %s: its checkpoint holds %llu bytes, this run's %zu (made by "
-                          "another fragzone build?)",
-                          f->partial, (unsigned long long)n, state_bytes);
-    }
+    return fz_error_set(err, FZ_EINPUT,
+                        "--resume: %s: /checkpoint is incomplete or not of this fragzone build "
+                        "(state0 and state1 of %zu bytes, marker of %d 64-bit words); run "
+                        "without --resume",
+                        f->partial, state_bytes, MARKER_WORDS);
   }
   long long m[MARKER_WORDS];
   if (H5Dread(f->marker, H5T_NATIVE_LLONG, H5S_ALL, H5S_ALL, H5P_DEFAULT, m) < 0) {
@@ -315,7 +357,7 @@ fz_status fz_h5s_resume(fz_h5s_file *f, const char *path, const char *resume_con
   }
   const int slot = (int)m[2];
   if (m[0] != MARKER_MAGIC || (uint64_t)m[MARKER_N] != fnv1a(m, MARKER_N * sizeof m[0]) ||
-      (slot != 0 && slot != 1)) {
+      (slot != 0 && slot != 1) || m[1] < 0 || m[5] < 0 || m[6] < 1) {
     fz_h5s_close(f);
     return fz_error_set(err, FZ_EINPUT,
                         "--resume: %s: the checkpoint marker is damaged; run without --resume",
@@ -336,7 +378,12 @@ fz_status fz_h5s_resume(fz_h5s_file *f, const char *path, const char *resume_con
   meta->sessions = m[6];
   /* the table: the same columns, cut back to the checkpoint's rows */
   f->ncols = ncols;
-  hid_t g = ncols ? H5Gopen2(f->file, "fragments", H5P_DEFAULT) : H5I_INVALID_HID;
+  H5L_info_t li;
+  hid_t g = ncols && H5Lexists(f->file, "fragments", H5P_DEFAULT) > 0 &&
+                    H5Lget_info(f->file, "fragments", &li, H5P_DEFAULT) >= 0 &&
+                    li.type == H5L_TYPE_HARD
+                ? H5Gopen2(f->file, "fragments", H5P_DEFAULT)
+                : H5I_INVALID_HID;
   if (ncols && g < 0) {
     fz_h5s_close(f);
     return fz_error_set(err, FZ_EINPUT, "--resume: %s has no /fragments table", f->partial);
@@ -345,10 +392,22 @@ fz_status fz_h5s_resume(fz_h5s_file *f, const char *path, const char *resume_con
   for (int c = 0; c < ncols && st == FZ_OK; c++) {
     f->cols[c] = cols[c];
     const hsize_t rows = (hsize_t)meta->rows;
-    if ((f->col_ds[c] = H5Dopen2(g, cols[c].name, dapl)) < 0 ||
-        H5Dset_extent(f->col_ds[c], &rows) < 0)
-      st = fz_error_set(err, FZ_EINPUT, "--resume: %s: cannot open /fragments/%s", f->partial,
-                        cols[c].name);
+    /* a 1-D column of the type written, holding at least the rows the checkpoint covers (a
+     * shorter one would be extended with fill values, not the flights' rows) */
+    hsize_t have = 0;
+    hid_t sp = H5I_INVALID_HID;
+    const int ok =
+        (f->col_ds[c] = checked_column(
+             g, cols[c].name, cols[c].is_int ? H5T_STD_I32LE : H5T_IEEE_F64LE, dapl)) >= 0 &&
+        (sp = H5Dget_space(f->col_ds[c])) >= 0 && fz_zonefile_extent(sp, 1, (hsize_t)-1, &have) &&
+        have >= rows && H5Dset_extent(f->col_ds[c], &rows) >= 0;
+    if (sp >= 0)
+      H5Sclose(sp);
+    if (!ok)
+      st = fz_error_set(err, FZ_EINPUT,
+                        "--resume: %s: /fragments/%s is missing, damaged or shorter than the "
+                        "checkpoint's %lld rows",
+                        f->partial, cols[c].name, meta->rows);
   }
   if (dapl != H5P_DEFAULT)
     H5Pclose(dapl);

@@ -238,3 +238,97 @@ Test(resume, peak_memory_does_not_grow_with_the_number_of_flights) {
   cr_expect(large <= small * 1.1 + 1024, "peak RSS %ld kB at 16x the flights, %ld kB before", large,
             small);
 }
+
+/* ------------------------------------------------------------------ */
+/* Partial files damaged or made by hand                               */
+/* ------------------------------------------------------------------ */
+
+/* A partial file of c killed at checkpoint 2, with /fragments; returns its path. */
+static const char *killed_partial(const char *c, const char *out) {
+  const char *args[] = {"hazard", c, "-o", out, "--fragments", "--samples", "40", NULL};
+  run_killed_at("checkpoint:2", args);
+  static char p[512];
+  snprintf(p, sizeof p, "%s.partial", tmp(out));
+  cr_assert(access(p, F_OK) == 0, "no partial file");
+  return p;
+}
+
+/* --resume of c on out: exit 2 with a message containing want, and the partial file kept. */
+static void expect_resume_refused(const char *c, const char *out, const char *want) {
+  const char *res[] = {"hazard", c, "-o", out, "--fragments", "--samples", "40", "--resume", NULL};
+  char *e = NULL;
+  cr_expect_eq(run(res, &e, NULL), 2, "%s", e);
+  cr_expect(strstr(e, want) != NULL, "the message does not say '%s': %s", want, e);
+  free(e);
+  cr_expect(access(tmp(out), F_OK) != 0, "a refused resume wrote the output");
+}
+
+/* Replace dataset path of file by a 1-D one of n 64-bit integers, every byte 0x41. */
+static void replace_i64(hid_t file, const char *path, hsize_t n) {
+  cr_assert(H5Ldelete(file, path, H5P_DEFAULT) >= 0);
+  long long *v = malloc(n * sizeof *v);
+  cr_assert_not_null(v);
+  memset(v, 0x41, n * sizeof *v);
+  cr_assert(H5LTmake_dataset(file, path, 1, &n, H5T_NATIVE_LLONG, v) >= 0);
+  free(v);
+}
+
+Test(resume, a_checkpoint_marker_of_64_words_is_refused_not_read) {
+  const char *c = cfg("mk.cfg", "");
+  hid_t f = H5Fopen(killed_partial(c, "mk.h5"), H5F_ACC_RDWR, H5P_DEFAULT);
+  cr_assert(f >= 0);
+  replace_i64(f, "/checkpoint/marker", 64); /* 9 words are read onto the stack */
+  H5Fclose(f);
+  expect_resume_refused(c, "mk.h5", "/checkpoint");
+}
+
+Test(resume, a_fragments_column_of_two_dimensions_is_refused) {
+  const char *c = cfg("fc.cfg", "");
+  hid_t f = H5Fopen(killed_partial(c, "fc.h5"), H5F_ACC_RDWR, H5P_DEFAULT);
+  cr_assert(f >= 0);
+  /* H5Dset_extent reads one extent per dimension from the caller's one */
+  cr_assert(H5Ldelete(f, "/fragments/mass", H5P_DEFAULT) >= 0);
+  hsize_t dims[2] = {16, 16}, maxd[2] = {H5S_UNLIMITED, H5S_UNLIMITED}, chunk[2] = {8, 8};
+  hid_t sp = H5Screate_simple(2, dims, maxd), dcpl = H5Pcreate(H5P_DATASET_CREATE);
+  cr_assert(H5Pset_chunk(dcpl, 2, chunk) >= 0);
+  hid_t ds = H5Dcreate2(f, "/fragments/mass", H5T_IEEE_F64LE, sp, H5P_DEFAULT, dcpl, H5P_DEFAULT);
+  cr_assert(ds >= 0);
+  H5Dclose(ds);
+  H5Pclose(dcpl);
+  H5Sclose(sp);
+  H5Fclose(f);
+  expect_resume_refused(c, "fc.h5", "/fragments/mass");
+}
+
+Test(resume, a_fragments_column_shorter_than_the_checkpoint_is_refused) {
+  const char *c = cfg("fs.cfg", "");
+  hid_t f = H5Fopen(killed_partial(c, "fs.h5"), H5F_ACC_RDWR, H5P_DEFAULT);
+  cr_assert(f >= 0);
+  hid_t ds = H5Dopen2(f, "/fragments/mass", H5P_DEFAULT);
+  const hsize_t one = 1; /* the checkpoint covers 2 blocks of 8 rows */
+  cr_assert(ds >= 0 && H5Dset_extent(ds, &one) >= 0);
+  H5Dclose(ds);
+  H5Fclose(f);
+  expect_resume_refused(c, "fs.h5", "/fragments/mass");
+}
+
+Test(resume, resume_settings_of_several_strings_are_refused) {
+  const char *c = cfg("rs.cfg", "");
+  hid_t f = H5Fopen(killed_partial(c, "rs.h5"), H5F_ACC_RDWR, H5P_DEFAULT);
+  cr_assert(f >= 0);
+  cr_assert(H5Adelete(f, "resume_settings") >= 0);
+  hsize_t n = 64;
+  hid_t t = H5Tcopy(H5T_C_S1), sp = H5Screate_simple(1, &n, NULL);
+  H5Tset_size(t, 600); /* the length the resume allocates for: one string, not 64 */
+  char *text = malloc(64 * 600);
+  cr_assert_not_null(text);
+  memset(text, 'A', 64 * 600);
+  hid_t a = H5Acreate2(f, "resume_settings", t, sp, H5P_DEFAULT, H5P_DEFAULT);
+  cr_assert(a >= 0 && H5Awrite(a, t, text) >= 0);
+  free(text);
+  H5Aclose(a);
+  H5Sclose(sp);
+  H5Tclose(t);
+  H5Fclose(f);
+  expect_resume_refused(c, "rs.h5", "not a partial fragzone hazard file");
+}
