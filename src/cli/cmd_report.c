@@ -15,7 +15,8 @@ static const char report_help[] = "usage: fragzone report ZONE.h5 [--json]\n"
                                   "errors, the flight\n"
                                   "counts, failures and wall time, as text or JSON (keys of "
                                   "/metrics; null for NaN).\n"
-                                  "Exit status: 0 done, 2 a missing or non-fragzone file.\n";
+                                  "Exit status: 0 done, 2 a missing, damaged or non-fragzone "
+                                  "file.\n";
 
 /* One /metrics dataset as text. */
 static void print_metric(const fz_zf_metric *m, FILE *f) {
@@ -195,8 +196,11 @@ fz_status fz_report_print(const char *path, int json, FILE *out, fz_error *err) 
               zf.failure_counts[i]);
     fputc('\n', out);
   }
-  if (st == FZ_OK && zf.metrics_incomplete)
-    st = fz_error_set(err, FZ_EIO, "%s: error reading /metrics", path);
+  if (st == FZ_OK && zf.metrics_incomplete) /* a damaged file: bad input, as one unopened */
+    st = fz_error_set(err, FZ_EINPUT,
+                      "%s: /metrics is damaged: listing it failed after %zu datasets (the report "
+                      "above is incomplete)",
+                      path, zf.n_metrics);
   fz_zonefile_free(&zf);
   return st;
 }

@@ -324,3 +324,22 @@ Test(zonefile, a_flipped_byte_in_the_header_of_an_attribute_is_refused_not_decod
   cr_expect_gt(refused, 48, "only %d of 96 damaged files refused", refused);
   free(b);
 }
+
+Test(zonefile, a_damaged_metrics_listing_is_bad_input_exit_2) {
+  /* the link name lethal_area_m2 sits in /metrics' link heap, whose checksum then fails
+   * half way through the listing */
+  size_t n;
+  unsigned char *b = slurp(tmp("zone.h5"), &n);
+  size_t at = 0;
+  while (at + 14 <= n && memcmp(b + at, "lethal_area_m2", 14) != 0)
+    at++;
+  cr_assert(at + 14 <= n, "no lethal_area_m2 in the file");
+  b[at + 2] ^= 0xff;
+  FILE *f = fopen(tmp("damaged.h5"), "wb");
+  cr_assert(f && fwrite(b, 1, n, f) == n && fclose(f) == 0);
+  free(b);
+  run_result r = fzt_run(tmpdir, "report", "damaged.h5", NULL);
+  cr_expect_eq(r.status, 2, "exit %d: %s", r.status, r.err);
+  cr_expect(strstr(r.err, "damaged.h5: /metrics is damaged") != NULL, "%s", r.err);
+  run_free(&r);
+}
