@@ -325,6 +325,10 @@ static int read_failures(hid_t g, fz_zonefile *zf) {
   return rc;
 }
 
+static int metric_order(const void *a, const void *b) {
+  return strcmp(((const fz_zf_metric *)a)->name, ((const fz_zf_metric *)b)->name);
+}
+
 fz_status fz_zonefile_read(const char *path, fz_zonefile *zf, fz_error *err) {
   memset(zf, 0, sizeof *zf);
   fz_zonefile_distrust();
@@ -377,8 +381,14 @@ fz_status fz_zonefile_read(const char *path, fz_zonefile *zf, fz_error *err) {
   root_attr_string(file, "ground", zf->ground, sizeof zf->ground);
   list_ctx lc = {.zf = zf, .oom = 0};
   hsize_t idx = 0;
-  herr_t it = H5Literate(g, H5_INDEX_NAME, H5_ITER_INC, &idx, read_one, &lc);
+  /* in the links' own order, then sorted by name here: for a group whose links are in dense
+   * storage, HDF5 1.10 lists them in name order from a table it builds, and when a link in a
+   * damaged heap cannot be decoded it frees entries of that table it never filled (a crash);
+   * the native order walks the links' B-tree and stops at the damage */
+  herr_t it = H5Literate(g, H5_INDEX_NAME, H5_ITER_NATIVE, &idx, read_one, &lc);
   zf->metrics_incomplete = zf->metrics_incomplete || it < 0;
+  if (zf->n_metrics > 1)
+    qsort(zf->metrics, zf->n_metrics, sizeof *zf->metrics, metric_order);
   const int failures = lc.oom ? 0 : read_failures(g, zf);
   H5Gclose(g);
   H5Fclose(file);
