@@ -375,24 +375,12 @@ static void resume_settings(const fz_scenario *sc, char *out, size_t n) {
            sc->farm.max_flights, sc->fragments_table, FZ_VERSION);
 }
 
-/* The config text that decides the results: loaded with every override but the thread
- * count's (threads change nothing in the results, so a resume may use others). */
-static fz_status resume_config_text(const hazard_args *a, char **out, fz_error *err) {
-  fz_override *ov = malloc((size_t)(a->n_ov ? a->n_ov : 1) * sizeof *ov);
-  if (!ov)
-    return fz_error_set(err, FZ_ENOMEM, "out of memory");
-  int n = 0;
-  for (int i = 0; i < a->n_ov; i++)
-    if (strcmp(a->ov[i].path, "simulation.threads") != 0)
-      ov[n++] = a->ov[i];
-  fz_config *c = NULL;
-  fz_status st = fz_config_load_schema(a->config, fz_cfg_schemas_hazard(), ov, n, &c, err);
-  free(ov);
-  if (st != FZ_OK)
-    return st;
-  *out = strdup(fz_config_text(c));
-  fz_config_free(c);
-  return *out ? FZ_OK : fz_error_set(err, FZ_ENOMEM, "out of memory");
+/* The settings that decide the results (fz_config_resolved): every key as given or by
+ * default, but the thread count, which changes nothing in the results, so a resume may use
+ * another. */
+static fz_status resume_config_text(const fz_config *cfg, char **out, fz_error *err) {
+  static const char *const skip[] = {"simulation.threads", NULL};
+  return fz_config_resolved(cfg, skip, out, err);
 }
 
 /* Open the output: resume its partial file (restoring the zone, stats and position) or
@@ -403,7 +391,7 @@ static fz_status open_output(const hazard_args *a, const fz_config *cfg, const c
   char settings[512];
   resume_settings(sc, settings, sizeof settings);
   char *rcfg = NULL;
-  fz_status st = resume_config_text(a, &rcfg, err);
+  fz_status st = resume_config_text(cfg, &rcfg, err);
   if (st != FZ_OK)
     return st;
   const int ncols = r->keep ? FZ_FRAG_COLS : 0;

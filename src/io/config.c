@@ -630,6 +630,120 @@ fz_status fz_config_list_text(const fz_config *c, const char *path, int i, char 
   return FZ_OK;
 }
 
+/* ------------------------------------------------------------------ */
+/* The settings in effect                                              */
+/* ------------------------------------------------------------------ */
+
+/* One given value in a single spelling: integers and reals by value (155, 155.0 and 155L
+ * print alike: %.17g prints every integer below 1e17 in full), arrays and lists alike. */
+static void resolved_value(FILE *f, const config_setting_t *s) {
+  switch (config_setting_type(s)) {
+  case CONFIG_TYPE_INT:
+  case CONFIG_TYPE_INT64:
+    fprintf(f, "%lld", config_setting_get_int64(s));
+    break;
+  case CONFIG_TYPE_FLOAT:
+    fprintf(f, "%.17g", config_setting_get_float(s));
+    break;
+  case CONFIG_TYPE_BOOL:
+    fputs(config_setting_get_bool(s) ? "true" : "false", f);
+    break;
+  case CONFIG_TYPE_STRING:
+    fputc('"', f);
+    for (const char *v = config_setting_get_string(s); *v; v++)
+      fprintf(f, *v == '"' || *v == '\\' ? "\\%c" : "%c", *v);
+    fputc('"', f);
+    break;
+  case CONFIG_TYPE_ARRAY:
+  case CONFIG_TYPE_LIST: {
+    const int n = config_setting_length(s);
+    fputc('[', f);
+    for (int i = 0; i < n; i++) {
+      fputs(i ? ", " : "", f);
+      resolved_value(f, config_setting_get_elem(s, (unsigned)i));
+    }
+    fputc(']', f);
+    break;
+  }
+  default:
+    fputs("(a group)", f);
+  }
+}
+
+/* The schema default of k in the same spelling, or "(not set)" when it has none. */
+static void resolved_default(FILE *f, const fz_cfg_key *k) {
+  if (k->type == FZ_CFG_STRING && k->n_def >= 1 && k->def_str)
+    fprintf(f, "\"%s\"", k->def_str);
+  else if (k->n_def < 1)
+    fputs("(not set)", f);
+  else if (k->type == FZ_CFG_BOOL)
+    fputs(k->def[0] != 0 ? "true" : "false", f);
+  else if (k->type == FZ_CFG_VEC || k->type == FZ_CFG_IVEC) {
+    fputc('[', f);
+    for (int i = 0; i < k->n_def; i++)
+      fprintf(f, "%s%.17g", i ? ", " : "", k->def[i]);
+    fputc(']', f);
+  } else
+    fprintf(f, "%.17g", k->def[0]);
+}
+
+static int skipped(const char *path, const char *const *skip) {
+  for (; skip && *skip; skip++)
+    if (strcmp(*skip, path) == 0)
+      return 1;
+  return 0;
+}
+
+static void resolved_key(FILE *f, const fz_config *c, const fz_cfg_key *k, const char *path) {
+  const config_setting_t *s = config_lookup(&c->lc, path);
+  fprintf(f, "%s = ", path);
+  if (s)
+    resolved_value(f, s);
+  else
+    resolved_default(f, k);
+  fputc('\n', f);
+}
+
+fz_status fz_config_resolved(const fz_config *c, const char *const *skip, char **out,
+                             fz_error *err) {
+  size_t size = 0;
+  *out = NULL;
+  FILE *f = open_memstream(out, &size);
+  if (!f)
+    return fz_error_set(err, FZ_ENOMEM, "out of memory");
+  for (int t = 0; t < c->n_schemas; t++)
+    for (const fz_cfg_key *k = c->schemas[t]; k->path; k++) {
+      char group[PATH_MAX_LEN];
+      snprintf(group, sizeof group, "%.*s", (int)fz_cfg_group_len(k->path), k->path);
+      if (skipped(k->path, skip) ||
+          (k->type != FZ_CFG_GROUP_LIST && fz_cfg_group_list_key(c, group)))
+        continue; /* keys of list elements: with their element below */
+      if (k->type != FZ_CFG_GROUP_LIST) {
+        resolved_key(f, c, k, k->path);
+        continue;
+      }
+      const int n = fz_config_list_length(c, k->path);
+      fprintf(f, "%s = %d elements\n", k->path, n);
+      const size_t gl = strlen(k->path);
+      for (int i = 0; i < n; i++)
+        for (int u = 0; u < c->n_schemas; u++)
+          for (const fz_cfg_key *e = c->schemas[u]; e->path; e++) {
+            if (strncmp(e->path, k->path, gl) != 0 || e->path[gl] != '.')
+              continue;
+            char path[PATH_MAX_LEN * 2];
+            snprintf(path, sizeof path, "%s.[%d].%s", k->path, i, e->path + gl + 1);
+            if (!skipped(path, skip))
+              resolved_key(f, c, e, path);
+          }
+    }
+  if (fclose(f) != 0 || !*out) {
+    free(*out);
+    *out = NULL;
+    return fz_error_set(err, FZ_ENOMEM, "out of memory");
+  }
+  return FZ_OK;
+}
+
 void fz_config_resolve_file(const fz_config *c, const char *path, const char *name, char *buf,
                             size_t size) {
   /* a file's relative path is relative to the file; a --set one to the shell */

@@ -166,6 +166,16 @@ int fz_config_list_length(const fz_config *cfg, const char *path);
 fz_status fz_config_list_text(const fz_config *cfg, const char *path, int i, char *buf, size_t size,
                               fz_error *err);
 
+/** The settings in effect: one line "group.key = value" per schema key, in schema order
+ *  (a list of groups as "name = N elements", then "name.[i].key = ..." for each element),
+ *  each value as given or else its default ("(not set)" without one), numbers in one
+ *  spelling, so that 155, 155.0 and an absent key defaulting to 155 read alike. This is
+ *  what decides a run's results, where the config's text also holds comments, layout and
+ *  the order in which --set put keys. Keys named in skip (NULL-terminated, or NULL) are
+ *  left out. *out is malloc'd. */
+fz_status fz_config_resolved(const fz_config *c, const char *const *skip, char **out,
+                             fz_error *err);
+
 /** The file named by the string key path: relative names are taken from the config
  *  file's directory, or from the working directory when the key came from --set. */
 void fz_config_resolve_file(const fz_config *cfg, const char *path, const char *name, char *buf,

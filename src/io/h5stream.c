@@ -322,8 +322,8 @@ fz_status fz_h5s_resume(fz_h5s_file *f, const char *path, const char *resume_con
   } else if (strcmp(cfg, resume_config) != 0) {
     first_difference(resume_config, cfg, why, sizeof why);
     st = fz_error_set(err, FZ_EINPUT,
-                      "--resume: %s was made from another config text (%s); resume with the "
-                      "same config and --set options, or run without --resume to start afresh",
+                      "--resume: %s was made with other settings (%s); resume with the same "
+                      "config and --set options, or run without --resume to start afresh",
                       f->partial, why);
   }
   free(cfg);

@@ -4,9 +4,10 @@
  *
  * While the run goes the partial file holds:
  *   /                 fragzone_version, config, created, command (as every fragzone file),
- *                     resume_config (the config text that decides the results: every
- *                     override but the thread count) and resume_settings (seed, samples,
- *                     rounds, ... as text), which --resume compares with its own;
+ *                     resume_config (the settings that decide the results, one key a
+ *                     line with its value as given or by default: fz_config_resolved, all
+ *                     but the thread count) and resume_settings (seed, samples, rounds, ...
+ *                     and the version, as text), which --resume compares with its own;
  *   /checkpoint       state0, state1: two byte images of the run's state (the zone's
  *                     accumulator and the farm's stats), written alternately, and marker:
  *                     which image is the last complete one, with the position it stands

@@ -172,7 +172,9 @@ Test(resume, a_partial_file_of_another_config_is_refused_with_exit_2) {
   const char *res[] = {"hazard", other, "-o", "a.h5", "--resume", NULL};
   char *e = NULL;
   cr_expect_eq(run(res, &e, NULL), 2, "%s", e);
-  cr_expect(strstr(e, "another config text") != NULL && strstr(e, "a.h5.partial") != NULL, "%s", e);
+  cr_expect(strstr(e, "other settings") != NULL && strstr(e, "solver.t_max = 100") != NULL &&
+                strstr(e, "a.h5.partial") != NULL,
+            "%s", e);
   free(e);
   const char *res2[] = {"hazard", c, "-o", "a.h5", "--resume", "--seed", "4", NULL};
   cr_expect_eq(run(res2, &e, NULL), 2, "%s", e);
@@ -180,6 +182,32 @@ Test(resume, a_partial_file_of_another_config_is_refused_with_exit_2) {
   free(e);
   cr_expect(access(tmp("a.h5.partial"), F_OK) == 0, "a refused resume keeps the partial file");
   cr_expect(access(tmp("a.h5"), F_OK) != 0);
+}
+
+Test(resume, the_same_settings_spelled_otherwise_resume) {
+  /* killed with the file's seed 3 and 1000 samples; resumed from a config that differs only in
+   * comments, layout and spelling (samples = 1000.0, block given by --set instead) and with
+   * --seed 3 on the command line as well as in the file: the settings in effect are the same
+   * (the config text is not: --set moves a key to the end of its group) */
+  const char *c = cfg("same.cfg", "");
+  const char *args[] = {"hazard", c, "-o", "same.h5", "--set", "simulation.block=8", NULL};
+  run_killed_at("checkpoint:2", args);
+  char text[sizeof base_cfg + 200];
+  snprintf(text, sizeof text, "# the same scenario, written otherwise\n%s", base_cfg);
+  const char *from = "samples = 1000; seed = 3; block = 8;";
+  char *p = strstr(text, from);
+  cr_assert_not_null(p);
+  const char *to = "samples = 1000.0; seed = 3;  # block given by --set\n";
+  char tail[sizeof text];
+  snprintf(tail, sizeof tail, "%s", p + strlen(from));
+  snprintf(p, sizeof text - (size_t)(p - text), "%s%s", to, tail);
+  write_file(tmp("same2.cfg"), text);
+  const char *res[] = {"hazard", "same2.cfg",          "-o", "same.h5", "--resume", "--seed", "3",
+                       "--set",  "simulation.block=8", NULL};
+  char *e = NULL;
+  cr_expect_eq(run(res, &e, NULL), 0, "%s", e);
+  cr_expect(strstr(e, "resuming") != NULL, "%s", e);
+  free(e);
 }
 
 Test(resume, without_resume_a_stale_partial_file_is_replaced) {
