@@ -13,6 +13,7 @@
  * without re-checking them.
  */
 #include "config_internal.h"
+#include "infile.h"
 
 #include <errno.h>
 #include <math.h>
@@ -121,10 +122,12 @@ void fz_cfg_where_setting(const fz_config *c, const char *path, const config_set
     snprintf(buf, size, "%s", o);
     return;
   }
-  const char *file = s ? config_setting_source_file(s) : NULL;
+  const char *file = c->path;
   int line = s ? (int)config_setting_source_line(s) : 0;
-  if (!file)
-    file = c->path;
+  if (line > 0 && line <= c->n_lines) { /* a line of the expanded text: its file and line */
+    file = c->files[c->lines[line - 1].file];
+    line = c->lines[line - 1].line;
+  }
   if (line > 0)
     snprintf(buf, size, "%s:%d", file, line);
   else
@@ -197,47 +200,156 @@ static int copy_setting(config_setting_t *parent, const char *name, const config
   }
 }
 
-/* libconfig 1.5 follows `@include "name"` (relative to dir) and calls exit() from its
- * scanner when the name is a directory or unreadable, with no file or line. Check every
- * include, recursively, before libconfig sees the file, so such input is bad input with a
- * message. A missing top-level file is left to config_read_file's own message. */
-static fz_status check_includes(const char *path, const char *dir, int depth, fz_error *err) {
-  FILE *f = fopen(path, "r");
-  if (!f)
-    return FZ_OK;
-  char line[4096];
-  int lineno = 0;
-  fz_status st = FZ_OK;
-  while (st == FZ_OK && fgets(line, sizeof line, f)) {
-    lineno++;
-    const char *p = line;
-    while (*p == ' ' || *p == '\t')
-      p++;
-    if (strncmp(p, "@include", 8) != 0)
-      continue;
-    const char *q = strchr(p + 8, '"');
-    const char *e = q ? strchr(q + 1, '"') : NULL;
-    if (!q || !e)
-      continue; /* not an include libconfig would follow: its parser reports it */
-    char name[2048], full[4096];
-    snprintf(name, sizeof name, "%.*s", (int)(e - q - 1), q + 1);
-    if (name[0] == '/')
-      snprintf(full, sizeof full, "%s", name);
-    else
-      snprintf(full, sizeof full, "%s/%s", dir, name);
-    struct stat sb;
-    if (depth >= 10)
-      st = fz_error_set(err, FZ_EINPUT, "%s:%d: @include nested more than 10 deep", path, lineno);
-    else if (stat(full, &sb) != 0)
-      st = fz_error_set(err, FZ_EINPUT, "%s:%d: @include \"%s\": %s", path, lineno, name,
-                        strerror(errno));
-    else if (!S_ISREG(sb.st_mode))
-      st = fz_error_set(err, FZ_EINPUT, "%s:%d: @include \"%s\": not a regular file", path, lineno,
-                        name);
-    else
-      st = check_includes(full, dir, depth + 1, err);
+/* ------------------------------------------------------------------ */
+/* Reading the file and its @includes                                  */
+/* ------------------------------------------------------------------ */
+
+/* libconfig 1.5 follows `@include "name"` itself, always below the include directory (an
+ * absolute name became "dir//name" and failed), reads the file with fopen (a FIFO blocks, a
+ * device never ends) and calls exit() from its scanner when the name is a directory. So the
+ * includes are expanded here: every line libconfig would take for one (`@include "name"` at
+ * the start of a line) is replaced by the file's own expanded text, read like the config
+ * (infile.h); a relative name is taken from the including file's directory (docs/config.md),
+ * an absolute one as it is. libconfig then parses the one text, with no include left in it, and
+ * each of its lines is mapped back to its file and line for messages. */
+
+#define INCLUDE_DEPTH 10
+
+static fz_status add_file(fz_config *c, const char *name, int *index) {
+  char **grown = realloc(c->files, (size_t)(c->n_files + 1) * sizeof *grown);
+  if (!grown)
+    return FZ_ENOMEM;
+  c->files = grown;
+  if (!(c->files[c->n_files] = dup_str(name)))
+    return FZ_ENOMEM;
+  *index = c->n_files++;
+  return FZ_OK;
+}
+
+/* Append len bytes of one line (its '\n' added) from line `line` of file `file` to out. */
+static fz_status add_line(fz_config *c, FILE *out, const char *text, size_t len, int file,
+                          int line) {
+  if (c->n_lines == c->cap_lines) {
+    const int cap = c->cap_lines ? 2 * c->cap_lines : 256;
+    line_origin *grown = realloc(c->lines, (size_t)cap * sizeof *grown);
+    if (!grown)
+      return FZ_ENOMEM;
+    c->lines = grown;
+    c->cap_lines = cap;
   }
-  fclose(f);
+  c->lines[c->n_lines++] = (line_origin){file, line};
+  if (fwrite(text, 1, len, out) != len || fputc('\n', out) == EOF)
+    return FZ_ENOMEM;
+  return FZ_OK;
+}
+
+/* The include's name when line (len bytes, no '\n') is an @include libconfig would follow:
+ * 1, name into buf; 0 for any other line; -1 for an @include without a quoted name. *rest
+ * points after the closing quote (libconfig reads on there after the included text). */
+static int include_name(const char *line, size_t len, char *buf, size_t size, const char **rest) {
+  const char *p = line, *end = line + len;
+  while (p < end && (*p == ' ' || *p == '\t'))
+    p++;
+  if ((size_t)(end - p) < 8 || strncmp(p, "@include", 8) != 0)
+    return 0;
+  p += 8;
+  if (p == end || (*p != ' ' && *p != '\t'))
+    return 0; /* not libconfig's @include: its parser reports the line */
+  while (p < end && (*p == ' ' || *p == '\t'))
+    p++;
+  const char *q = p < end && *p == '"' ? memchr(p + 1, '"', (size_t)(end - p - 1)) : NULL;
+  if (!q)
+    return p < end && *p == '"' ? -1 : 0;
+  snprintf(buf, size, "%.*s", (int)(q - p - 1), p + 1);
+  *rest = q + 1;
+  return 1;
+}
+
+/* Expand text (the contents of files[file]) into out, following its includes. */
+static fz_status expand(fz_config *c, FILE *out, const char *text, int file, int depth,
+                        fz_error *err) {
+  int lineno = 0;
+  for (const char *p = text; *p;) {
+    const char *nl = strchr(p, '\n');
+    const size_t len = nl ? (size_t)(nl - p) : strlen(p);
+    lineno++;
+    char name[2048];
+    const char *rest = NULL;
+    const int inc = include_name(p, len, name, sizeof name, &rest);
+    const char *where = c->files[file];
+    fz_status st = FZ_OK;
+    if (inc < 0) {
+      st = fz_error_set(err, FZ_EINPUT,
+                        "%s:%d: @include needs the file's name in double "
+                        "quotes on its line, like @include \"common.cfg\"",
+                        where, lineno);
+    } else if (inc == 0) {
+      st = add_line(c, out, p, len, file, lineno);
+      if (st == FZ_ENOMEM)
+        st = fz_error_set(err, FZ_ENOMEM, "out of memory reading %s", where);
+    } else if (depth >= INCLUDE_DEPTH) {
+      st = fz_error_set(err, FZ_EINPUT, "%s:%d: @include nested more than %d deep", where, lineno,
+                        INCLUDE_DEPTH);
+    } else {
+      /* relative to the including file's directory (the config's own for index 0: "." for
+       * standard input) */
+      char full[8192], from[4096];
+      snprintf(from, sizeof from, "%s", file == 0 ? c->dir : c->files[file]);
+      char *slash = file == 0 ? NULL : strrchr(from, '/');
+      if (slash)
+        slash[slash == from ? 1 : 0] = '\0';
+      else if (file != 0)
+        snprintf(from, sizeof from, ".");
+      if (name[0] == '/')
+        snprintf(full, sizeof full, "%s", name);
+      else
+        snprintf(full, sizeof full, "%s/%s", from, name);
+      char *inner = NULL;
+      size_t n = 0;
+      fz_error ierr;
+      int index = 0;
+      if ((st = fz_infile_read(full, "config file", FZ_INFILE_MAX, &inner, &n, &ierr)) != FZ_OK)
+        fz_error_set(err, st, "%s:%d: @include \"%s\": %s", where, lineno, name, ierr.msg);
+      else if (add_file(c, full, &index) != FZ_OK)
+        st = fz_error_set(err, FZ_ENOMEM, "out of memory reading %s", full);
+      else if ((st = expand(c, out, inner, index, depth + 1, err)) == FZ_OK) {
+        /* libconfig reads on after the closing quote: keep the rest of the line */
+        const size_t left = len - (size_t)(rest - p);
+        if (left && (st = add_line(c, out, rest, left, file, lineno)) != FZ_OK)
+          st = fz_error_set(err, FZ_ENOMEM, "out of memory reading %s", where);
+      }
+      free(inner);
+    }
+    if (st != FZ_OK)
+      return st;
+    p += len + (nl ? 1 : 0);
+  }
+  return FZ_OK;
+}
+
+/* Read path ("-": standard input) and its includes into one text (malloc'd). */
+static fz_status read_config_text(fz_config *c, const char *path, char **out, fz_error *err) {
+  char *text = NULL;
+  size_t n = 0, size = 0;
+  int index = 0;
+  fz_status st = fz_infile_read(path, "config file", FZ_INFILE_MAX, &text, &n, err);
+  if (st != FZ_OK)
+    return st;
+  FILE *f = open_memstream(out, &size);
+  if (!f || add_file(c, c->path, &index) != FZ_OK)
+    st = fz_error_set(err, FZ_ENOMEM, "out of memory reading %s", c->path);
+  else
+    st = expand(c, f, text, index, 0, err);
+  free(text);
+  if (f && fclose(f) != 0 && st == FZ_OK)
+    st = fz_error_set(err, FZ_ENOMEM, "out of memory reading %s", c->path);
+  if (st == FZ_OK && size > FZ_INFILE_MAX)
+    st = fz_error_set(err, FZ_EINPUT, "%s: more than %zu MiB with its @includes", c->path,
+                      FZ_INFILE_MAX >> 20);
+  if (st != FZ_OK) {
+    free(*out);
+    *out = NULL;
+  }
   return st;
 }
 
@@ -392,11 +504,6 @@ static fz_status serialise(fz_config *c, fz_error *err) {
 fz_status fz_config_load_schema(const char *path, const fz_cfg_key *const *schemas,
                                 const fz_override *ov, int n, fz_config **out, fz_error *err) {
   *out = NULL;
-  FILE *probe = fopen(path, "r");
-  if (!probe)
-    return fz_error_set(err, FZ_EINPUT, "%s: cannot read the config file: %s", path,
-                        strerror(errno));
-  fclose(probe);
   fz_config *c = calloc(1, sizeof *c);
   if (!c)
     return fz_error_set(err, FZ_ENOMEM, "out of memory");
@@ -404,28 +511,35 @@ fz_status fz_config_load_schema(const char *path, const fz_cfg_key *const *schem
   config_set_options(&c->lc, config_get_options(&c->lc) | CONFIG_OPTION_AUTOCONVERT);
   for (; schemas[c->n_schemas] && c->n_schemas < MAX_SCHEMAS; c->n_schemas++)
     c->schemas[c->n_schemas] = schemas[c->n_schemas];
-  c->path = dup_str(path);
-  c->dir = dup_str(path);
+  const int is_stdin = strcmp(path, "-") == 0;
+  c->path = dup_str(fz_infile_label(path));
+  c->dir = dup_str(is_stdin ? "." : path);
   fz_status st = FZ_OK;
+  char *text = NULL;
   if (!c->path || !c->dir) {
     st = fz_error_set(err, FZ_ENOMEM, "out of memory");
     goto fail;
   }
-  char *slash = strrchr(c->dir, '/');
+  char *slash = is_stdin ? NULL : strrchr(c->dir, '/');
   if (slash)
     slash[slash == c->dir ? 1 : 0] = '\0';
   else
     strcpy(c->dir, ".");
-  config_set_include_dir(&c->lc, c->dir);
-  if ((st = check_includes(path, c->dir, 0, err)) != FZ_OK)
+  if ((st = read_config_text(c, path, &text, err)) != FZ_OK)
     goto fail;
-  if (config_read_file(&c->lc, path) != CONFIG_TRUE) {
-    const char *file = config_error_file(&c->lc);
-    const char *text = config_error_text(&c->lc);
+  const int parsed = config_read_string(&c->lc, text) == CONFIG_TRUE;
+  free(text);
+  if (!parsed) {
+    const char *etext = config_error_text(&c->lc);
+    int line = config_error_line(&c->lc);
+    const char *file = c->path;
+    if (line > 0 && line <= c->n_lines) {
+      file = c->files[c->lines[line - 1].file];
+      line = c->lines[line - 1].line;
+    }
     /* libconfig's own words; the array rule surprises people, so say how to satisfy it */
-    st = fz_error_set(err, FZ_EINPUT, "%s:%d: %s%s", file ? file : path, config_error_line(&c->lc),
-                      text ? text : "syntax error",
-                      text && strstr(text, "mismatched element type")
+    st = fz_error_set(err, FZ_EINPUT, "%s:%d: %s%s", file, line, etext ? etext : "syntax error",
+                      etext && strstr(etext, "mismatched element type")
                           ? " (an array [...] must be all integers or all reals: write 10.0 "
                             "for 10, or use a list (...))"
                           : "");
@@ -459,6 +573,10 @@ void fz_config_free(fz_config *c) {
   free(c->path);
   free(c->dir);
   free(c->text);
+  for (int i = 0; i < c->n_files; i++)
+    free(c->files[i]);
+  free(c->files);
+  free(c->lines);
   free(c);
 }
 

@@ -21,11 +21,21 @@ typedef struct {
   char *origin;
 } origin_entry;
 
+/* Where a line of the text libconfig parsed came from: the config or one of its @includes
+ * (config.c expands them itself), file an index into fz_config.files. */
+typedef struct {
+  int file, line;
+} line_origin;
+
 struct fz_config {
   config_t lc;
-  char *path; /* as given */
-  char *dir;  /* its directory ("." if none), for @include and relative data paths */
-  char *text; /* serialised after overrides */
+  char *path;   /* as given ("<stdin>" for "-") */
+  char *dir;    /* its directory ("." if none), for @include and relative data paths */
+  char *text;   /* serialised after overrides */
+  char **files; /* the config (files[0]) and each @include, as named in messages */
+  int n_files;
+  line_origin *lines; /* lines[i]: the origin of line i + 1 of the expanded text */
+  int n_lines, cap_lines;
   const fz_cfg_key *schemas[MAX_SCHEMAS];
   int n_schemas;
   origin_entry *origins;

@@ -3,6 +3,7 @@
  * double-buffered checkpoints and an extendable /fragments table, renamed when complete.
  */
 #include "h5stream.h"
+#include "infile.h"
 #include "crashpoint.h"
 #include "h5out.h"
 #include "zonefile.h"
@@ -294,6 +295,10 @@ fz_status fz_h5s_resume(fz_h5s_file *f, const char *path, const char *resume_con
   f->state_bytes = state_bytes;
   if (access(f->partial, F_OK) != 0)
     return FZ_OK;
+  fz_error ferr;
+  if (fz_infile_check_regular(f->partial, "partial file", &ferr) != FZ_OK)
+    return fz_error_set(err, FZ_EINPUT, "--resume: %s (remove it, or run without --resume)",
+                        ferr.msg);
   if (H5Fis_hdf5(f->partial) <= 0)
     return fz_error_set(err, FZ_EINPUT,
                         "--resume: %s is not an HDF5 file (remove it, or run without --resume "

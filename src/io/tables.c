@@ -3,6 +3,7 @@
  * the fragment-mass tables of segments.mass_table.
  */
 #include "tables.h"
+#include "infile.h"
 
 #include <errno.h>
 #include <math.h>
@@ -10,19 +11,37 @@
 #include <stdlib.h>
 #include <string.h>
 
+/* The next line of the text at *cursor (its '\n' replaced by a NUL), or NULL at the end. The
+ * tables are read whole (infile.h: a bounded read, a pipe or FIFO read once, a device
+ * refused), then parsed line by line. */
+static char *next_line(char **cursor) {
+  char *line = *cursor;
+  if (!*line)
+    return NULL;
+  char *nl = strchr(line, '\n');
+  if (nl) {
+    *nl = '\0';
+    *cursor = nl + 1;
+  } else {
+    *cursor = line + strlen(line);
+  }
+  return line;
+}
+
 /* ------------------------------------------------------------------ */
 /* Cd tables                                                           */
 /* ------------------------------------------------------------------ */
 
 fz_status fz_cd_table_read(const char *path, fz_cd_table *t, fz_error *err) {
-  FILE *f = fopen(path, "r");
-  if (!f)
-    return fz_error_set(err, FZ_EINPUT, "%s: cannot read the Cd table: %s", path, strerror(errno));
-  char line[512];
+  char *text = NULL, *cursor, *line;
+  size_t size = 0;
+  fz_status st = fz_infile_read(path, "Cd table", FZ_INFILE_MAX, &text, &size, err);
+  if (st != FZ_OK)
+    return st;
   int lineno = 0, header = 0;
-  fz_status st = FZ_OK;
   t->n = 0;
-  while (fgets(line, sizeof line, f)) {
+  cursor = text;
+  while ((line = next_line(&cursor)) != NULL) {
     lineno++;
     char *p = line;
     char *hash = strchr(p, '#');
@@ -71,9 +90,7 @@ fz_status fz_cd_table_read(const char *path, fz_cd_table *t, fz_error *err) {
     t->cd[t->n] = cd;
     t->n++;
   }
-  if (st == FZ_OK && ferror(f))
-    st = fz_error_set(err, FZ_EINPUT, "%s: read error", path);
-  fclose(f);
+  free(text);
   if (st == FZ_OK && t->n < 1)
     st = fz_error_set(err, FZ_EINPUT, "%s:%d: no data rows (expected a header, then mach,cd rows)",
                       path, lineno);
@@ -89,15 +106,15 @@ fz_status fz_mass_table_read(const char *path, double **edges, double **counts, 
                              fz_error *err) {
   *edges = *counts = NULL;
   *bins = 0;
-  FILE *f = fopen(path, "r");
-  if (!f)
-    return fz_error_set(err, FZ_EINPUT, "%s: cannot read the mass table: %s", path,
-                        strerror(errno));
-  char line[512];
+  char *text = NULL, *cursor, *line;
+  size_t size = 0;
+  fz_status st = fz_infile_read(path, "mass table", FZ_INFILE_MAX, &text, &size, err);
+  if (st != FZ_OK)
+    return st;
   int lineno = 0, header = 0, cap = 0, n = 0;
   double *e = NULL, *cn = NULL;
-  fz_status st = FZ_OK;
-  while (fgets(line, sizeof line, f)) {
+  cursor = text;
+  while ((line = next_line(&cursor)) != NULL) {
     lineno++;
     char *hash = strchr(line, '#');
     if (hash)
@@ -173,9 +190,7 @@ fz_status fz_mass_table_read(const char *path, double **edges, double **counts, 
     cn[n] = v[2];
     n++;
   }
-  if (st == FZ_OK && ferror(f))
-    st = fz_error_set(err, FZ_EINPUT, "%s: read error", path);
-  fclose(f);
+  free(text);
   if (st == FZ_OK && n < 1)
     st = fz_error_set(err, FZ_EINPUT,
                       "%s:%d: no data rows (expected a header, then m_lo_g,m_hi_g,count rows)",

@@ -9,6 +9,7 @@
  * lead anywhere, another file included).
  */
 #include "zonefile.h"
+#include "infile.h"
 
 #include <H5PLpublic.h>
 #include <errno.h>
@@ -332,6 +333,9 @@ static int metric_order(const void *a, const void *b) {
 fz_status fz_zonefile_read(const char *path, fz_zonefile *zf, fz_error *err) {
   memset(zf, 0, sizeof *zf);
   fz_zonefile_distrust();
+  fz_status st = fz_infile_check_regular(path, "zone file", err); /* a FIFO would block */
+  if (st != FZ_OK)
+    return st;
   if (access(path, R_OK) != 0)
     return fz_error_set(err, FZ_EINPUT, "%s: cannot read the file: %s", path, strerror(errno));
   if (H5Fis_hdf5(path) <= 0)

@@ -129,7 +129,7 @@ Test(cli, unknown_key_exits_2_naming_file_line_and_key) {
  * checks every include first (found by fuzzing: tests/fuzz/crashes/). */
 Test(cli, include_of_a_directory_exits_2_naming_file_and_line) {
   write_file(tmp("inc.cfg"), "# includes its own folder\n@include \"\"\n");
-  const char *needles[] = {"inc.cfg:2:", "@include", "not a regular file", NULL};
+  const char *needles[] = {"inc.cfg:2:", "@include", "is a directory", NULL};
   expect_bad(run("trajectory", "inc.cfg", "-o", "out.h5", "--csv", "out.csv", NULL), needles);
 }
 
