@@ -15,7 +15,9 @@
 #include "config_internal.h"
 #include "infile.h"
 
+#include <ctype.h>
 #include <errno.h>
+#include <limits.h>
 #include <math.h>
 #include <stdarg.h>
 #include <stdlib.h>
@@ -327,6 +329,109 @@ static fz_status expand(fz_config *c, FILE *out, const char *text, int file, int
   return FZ_OK;
 }
 
+/* ------------------------------------------------------------------ */
+/* Integers at 64 bits                                                 */
+/* ------------------------------------------------------------------ */
+
+/* libconfig 1.5 reads an integer literal without the L suffix into 32 bits, wrapping it
+ * silently (samples = 4294967696 became 400, 18446744073709551616 became -1). So before it
+ * parses a text, every integer literal outside strings and comments that does not fit in 32
+ * bits gets the suffix L (read at 64 bits), and one that does not fit in 64 bits becomes a
+ * real (".0" appended), which the range checks then refuse with the number as written. Only
+ * characters are added, never lines, so line numbers stay. A hexadecimal literal beyond 32
+ * bits is written out in decimal. */
+static char *widen_integers(const char *in) {
+  const size_t n = strlen(in);
+  char *out = malloc(3 * n + 64); /* a hex literal of k digits is at most 1.3 k decimals + 2 */
+  if (!out)
+    return NULL;
+  size_t o = 0;
+  for (const char *p = in; *p;) {
+    if (*p == '"') { /* a string, with its escapes */
+      out[o++] = *p++;
+      while (*p && *p != '"') {
+        if (*p == '\\' && p[1])
+          out[o++] = *p++;
+        out[o++] = *p++;
+      }
+      if (*p)
+        out[o++] = *p++;
+    } else if (*p == '#' || (p[0] == '/' && p[1] == '/')) { /* a comment to the end of line */
+      while (*p && *p != '\n')
+        out[o++] = *p++;
+    } else if (p[0] == '/' && p[1] == '*') {
+      const char *e = strstr(p + 2, "*/");
+      const size_t len = e ? (size_t)(e + 2 - p) : strlen(p);
+      memcpy(out + o, p, len);
+      o += len;
+      p += len;
+    } else if (isalpha((unsigned char)*p) || *p == '_' || *p == '*') { /* a name or a word */
+      while (isalnum((unsigned char)*p) || *p == '_' || *p == '*' || *p == '-')
+        out[o++] = *p++;
+    } else if (isdigit((unsigned char)*p) ||
+               ((*p == '-' || *p == '+') && isdigit((unsigned char)p[1]))) {
+      const char *start = p;
+      if (*p == '-' || *p == '+')
+        p++;
+      int hex = p[0] == '0' && (p[1] == 'x' || p[1] == 'X'), real = 0;
+      if (hex) {
+        p += 2;
+        while (isxdigit((unsigned char)*p))
+          p++;
+      } else {
+        while (isdigit((unsigned char)*p))
+          p++;
+        if (*p == '.') {
+          real = 1;
+          p++;
+          while (isdigit((unsigned char)*p))
+            p++;
+        }
+        if ((*p == 'e' || *p == 'E') &&
+            (isdigit((unsigned char)p[1]) ||
+             ((p[1] == '-' || p[1] == '+') && isdigit((unsigned char)p[2])))) {
+          real = 1;
+          p += 2;
+          while (isdigit((unsigned char)*p))
+            p++;
+        }
+      }
+      const size_t len = (size_t)(p - start);
+      if (real || *p == 'L' || isalpha((unsigned char)*p) || *p == '_') {
+        memcpy(out + o, start, len); /* a real, a 64-bit literal, or not a number at all */
+        o += len;
+        continue;
+      }
+      char lit[512];
+      snprintf(lit, sizeof lit, "%.*s", (int)(len < sizeof lit ? len : sizeof lit - 1), start);
+      errno = 0;
+      char *end;
+      const long long v = hex ? (long long)strtoull(lit, &end, 16) : strtoll(lit, &end, 10);
+      const int overflow = errno == ERANGE || (hex && strtoull(lit, NULL, 16) > LLONG_MAX);
+      if (!overflow && v >= INT_MIN && v <= INT_MAX) {
+        memcpy(out + o, start, len);
+        o += len;
+      } else if (!overflow && hex) {
+        o += (size_t)sprintf(out + o, "%lldL", v);
+      } else if (!overflow) {
+        memcpy(out + o, start, len);
+        o += len;
+        out[o++] = 'L';
+      } else if (!hex) {
+        memcpy(out + o, start, len);
+        o += len;
+        o += (size_t)sprintf(out + o, ".0");
+      } else {
+        o += (size_t)sprintf(out + o, "%.17g", (double)strtoull(lit, NULL, 16));
+      }
+    } else {
+      out[o++] = *p++;
+    }
+  }
+  out[o] = '\0';
+  return out;
+}
+
 /* Read path ("-": standard input) and its includes into one text (malloc'd). */
 static fz_status read_config_text(fz_config *c, const char *path, char **out, fz_error *err) {
   char *text = NULL;
@@ -387,24 +492,27 @@ static const config_setting_t *parse_value(config_t *tmp, const char *text) {
     config_destroy(tmp);
     config_init(tmp);
     config_set_options(tmp, CONFIG_OPTION_AUTOCONVERT);
-    if (config_read_string(tmp, doc) == CONFIG_TRUE &&
+    char *wide = widen_integers(doc); /* 64-bit integers, as in a file */
+    if (wide && config_read_string(tmp, wide) == CONFIG_TRUE &&
         config_setting_length(config_root_setting(tmp)) == 1)
       v = config_lookup(tmp, "v");
+    free(wide);
   }
   free(doc);
   return v;
 }
 
-static fz_status add_origin(fz_config *c, const char *path, const char *origin) {
+static fz_status add_origin(fz_config *c, const char *path, const char *origin, const char *value) {
   origin_entry *o = realloc(c->origins, (size_t)(c->n_origins + 1) * sizeof *o);
   if (!o)
     return FZ_ENOMEM;
   c->origins = o;
   snprintf(o[c->n_origins].path, sizeof o[c->n_origins].path, "%s", path);
   o[c->n_origins].origin = dup_str(origin);
-  if (!o[c->n_origins].origin)
+  o[c->n_origins].value = dup_str(value);
+  c->n_origins++; /* freed with the config, whole or not */
+  if (!o[c->n_origins - 1].origin || !o[c->n_origins - 1].value)
     return FZ_ENOMEM;
-  c->n_origins++;
   return FZ_OK;
 }
 
@@ -481,7 +589,7 @@ static fz_status apply_override(fz_config *c, const fz_override *ov, fz_error *e
   config_destroy(&tmp);
   if (!ok)
     return fz_error_set(err, FZ_EINPUT, "%s: cannot store the value '%s'", origin, ov->value);
-  if (add_origin(c, ov->path, origin) != FZ_OK)
+  if (add_origin(c, ov->path, origin, ov->value) != FZ_OK)
     return fz_error_set(err, FZ_ENOMEM, "out of memory");
   return FZ_OK;
 }
@@ -527,8 +635,14 @@ fz_status fz_config_load_schema(const char *path, const fz_cfg_key *const *schem
     strcpy(c->dir, ".");
   if ((st = read_config_text(c, path, &text, err)) != FZ_OK)
     goto fail;
-  const int parsed = config_read_string(&c->lc, text) == CONFIG_TRUE;
-  free(text);
+  c->source = text;
+  char *wide = widen_integers(text);
+  if (!wide) {
+    st = fz_error_set(err, FZ_ENOMEM, "out of memory");
+    goto fail;
+  }
+  const int parsed = config_read_string(&c->lc, wide) == CONFIG_TRUE;
+  free(wide);
   if (!parsed) {
     const char *etext = config_error_text(&c->lc);
     int line = config_error_line(&c->lc);
@@ -567,12 +681,15 @@ void fz_config_free(fz_config *c) {
   if (!c)
     return;
   config_destroy(&c->lc);
-  for (int i = 0; i < c->n_origins; i++)
+  for (int i = 0; i < c->n_origins; i++) {
     free(c->origins[i].origin);
+    free(c->origins[i].value);
+  }
   free(c->origins);
   free(c->path);
   free(c->dir);
   free(c->text);
+  free(c->source);
   for (int i = 0; i < c->n_files; i++)
     free(c->files[i]);
   free(c->files);
@@ -609,7 +726,13 @@ int fz_config_get_real(const fz_config *c, const char *path, double *out) {
 }
 
 int fz_config_get_int(const fz_config *c, const char *path, long *out) {
-  double x;
+  const config_setting_t *s = config_lookup(&c->lc, path);
+  if (s &&
+      (config_setting_type(s) == CONFIG_TYPE_INT || config_setting_type(s) == CONFIG_TYPE_INT64)) {
+    *out = (long)config_setting_get_int64(s); /* every bit (long is 64 bits here) */
+    return 1;
+  }
+  double x; /* a real that passed the integer and range checks, or a default */
   if (!fz_config_get_real(c, path, &x))
     return 0;
   *out = (long)x;
@@ -746,6 +869,69 @@ fz_status fz_config_list_text(const fz_config *c, const char *path, int i, char 
     return fz_error_set(err, FZ_EINPUT, "%s: %s[%d]: value too long (limit %zu characters)", where,
                         path, i, size - 1);
   return FZ_OK;
+}
+
+/* ------------------------------------------------------------------ */
+/* Numbers as written                                                  */
+/* ------------------------------------------------------------------ */
+
+void fz_cfg_number_text(double x, char *buf, size_t size) {
+  for (int prec = 6; prec <= 17; prec++) {
+    snprintf(buf, size, "%.*g", prec, x);
+    if (strtod(buf, NULL) == x)
+      return;
+  }
+}
+
+/* The literal after "name =" (or ':') on line `line` (1-based) of text, into buf. */
+static int literal_on_line(const char *text, int line, const char *name, char *buf, size_t size) {
+  const char *p = text;
+  for (int i = 1; i < line && p; i++) {
+    p = strchr(p, '\n');
+    if (p)
+      p++;
+  }
+  if (!p)
+    return 0;
+  const char *end = strchr(p, '\n');
+  const size_t len = end ? (size_t)(end - p) : strlen(p), nl = strlen(name);
+  for (const char *q = p; q + nl <= p + len; q++) {
+    if (strncmp(q, name, nl) != 0 || (q > p && (isalnum((unsigned char)q[-1]) || q[-1] == '_')))
+      continue;
+    const char *v = q + nl;
+    while (v < p + len && (*v == ' ' || *v == '\t'))
+      v++;
+    if (v == p + len || (*v != '=' && *v != ':'))
+      continue;
+    v++;
+    while (v < p + len && (*v == ' ' || *v == '\t'))
+      v++;
+    size_t k = 0;
+    while (v + k < p + len && (isalnum((unsigned char)v[k]) || strchr(".+-", v[k])))
+      k++;
+    if (k == 0)
+      return 0;
+    snprintf(buf, size, "%.*s", (int)k, v);
+    return 1;
+  }
+  return 0;
+}
+
+void fz_cfg_as_written(const fz_config *c, const char *path, const config_setting_t *s, char *buf,
+                       size_t size) {
+  const char *name = config_setting_name(s);
+  for (int i = c->n_origins - 1; name && i >= 0; i--)
+    if (strcmp(c->origins[i].path, path) == 0) {
+      snprintf(buf, size, "%s", c->origins[i].value);
+      return;
+    }
+  const int line = (int)config_setting_source_line(s);
+  if (name && c->source && line > 0 && literal_on_line(c->source, line, name, buf, size))
+    return;
+  if (config_setting_type(s) == CONFIG_TYPE_INT || config_setting_type(s) == CONFIG_TYPE_INT64)
+    snprintf(buf, size, "%lld", config_setting_get_int64(s));
+  else
+    fz_cfg_number_text(config_setting_get_float(s), buf, size);
 }
 
 /* ------------------------------------------------------------------ */

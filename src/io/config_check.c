@@ -76,13 +76,16 @@ static void range_phrase(const fz_cfg_key *k, char *buf, size_t size) {
   if (u)
     snprintf(unit, sizeof unit, " (%s)", u);
   int lo = isfinite(k->lo), hi = isfinite(k->hi);
+  char a[32], b[32]; /* in full: 9007199254740991, not 9.0072e+15 */
+  fz_cfg_number_text(k->lo, a, sizeof a);
+  fz_cfg_number_text(k->hi, b, sizeof b);
   if (lo && hi)
-    snprintf(buf, size, "must be within %c%g, %g%c%s", (k->flags & FZ_CFG_LO_OPEN) ? '(' : '[',
-             k->lo, k->hi, (k->flags & FZ_CFG_HI_OPEN) ? ')' : ']', unit);
+    snprintf(buf, size, "must be within %c%s, %s%c%s", (k->flags & FZ_CFG_LO_OPEN) ? '(' : '[', a,
+             b, (k->flags & FZ_CFG_HI_OPEN) ? ')' : ']', unit);
   else if (lo)
-    snprintf(buf, size, "must be %s %g%s", (k->flags & FZ_CFG_LO_OPEN) ? ">" : ">=", k->lo, unit);
+    snprintf(buf, size, "must be %s %s%s", (k->flags & FZ_CFG_LO_OPEN) ? ">" : ">=", a, unit);
   else if (hi)
-    snprintf(buf, size, "must be %s %g%s", (k->flags & FZ_CFG_HI_OPEN) ? "<" : "<=", k->hi, unit);
+    snprintf(buf, size, "must be %s %s%s", (k->flags & FZ_CFG_HI_OPEN) ? "<" : "<=", b, unit);
   else
     snprintf(buf, size, "must be finite%s", unit);
 }
@@ -115,12 +118,19 @@ static fz_status check_number(const fz_config *c, const fz_cfg_key *k, const con
     return fz_error_set(err, FZ_EINPUT, "%s: %s: must be %s, not %s", where, label, expect,
                         type_phrase(s));
   }
-  double x = config_setting_get_float(s);
+  /* an integer literal is read at 64 bits (config.c widens the ones libconfig would wrap) and
+   * compared as read; the message quotes the number as the user wrote it */
+  const int t = config_setting_type(s);
+  const double x =
+      t == CONFIG_TYPE_FLOAT ? config_setting_get_float(s) : (double)config_setting_get_int64(s);
+  char written[128];
+  if ((integer && x != floor(x)) || !in_range(k, x))
+    fz_cfg_as_written(c, k->path, s, written, sizeof written);
   if (integer && x != floor(x))
-    return fz_error_set(err, FZ_EINPUT, "%s: %s = %g: must be an integer", where, label, x);
+    return fz_error_set(err, FZ_EINPUT, "%s: %s = %s: must be an integer", where, label, written);
   if (!in_range(k, x)) {
     range_phrase(k, range, sizeof range);
-    return fz_error_set(err, FZ_EINPUT, "%s: %s = %g: %s", where, label, x, range);
+    return fz_error_set(err, FZ_EINPUT, "%s: %s = %s: %s", where, label, written, range);
   }
   return FZ_OK;
 }

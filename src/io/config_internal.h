@@ -19,6 +19,7 @@
 typedef struct {
   char path[PATH_MAX_LEN];
   char *origin;
+  char *value; /* the override's value text, as written */
 } origin_entry;
 
 /* Where a line of the text libconfig parsed came from: the config or one of its @includes
@@ -36,6 +37,7 @@ struct fz_config {
   int n_files;
   line_origin *lines; /* lines[i]: the origin of line i + 1 of the expanded text */
   int n_lines, cap_lines;
+  char *source; /* the expanded text as written (for numbers quoted as written) */
   const fz_cfg_key *schemas[MAX_SCHEMAS];
   int n_schemas;
   origin_entry *origins;
@@ -57,6 +59,13 @@ void fz_cfg_where_setting(const fz_config *c, const char *path, const config_set
                           char *buf, size_t size);
 /** The schema entry of a list of groups named name, or NULL. */
 const fz_cfg_key *fz_cfg_group_list_key(const fz_config *c, const char *name);
+/** The number of setting s (key path) as the user wrote it, into buf: the override's value
+ *  text, or the literal on its line of the file; else the value itself, in full (every
+ *  digit of an integer, the shortest decimal that reads back as the real). */
+void fz_cfg_as_written(const fz_config *c, const char *path, const config_setting_t *s, char *buf,
+                       size_t size);
+/** x as the shortest decimal that reads back as x ("1e+12", "9007199254740991", "0.1"). */
+void fz_cfg_number_text(double x, char *buf, size_t size);
 /** The whole tree against the schema: groups, keys, then required and exclusive keys. */
 fz_status fz_cfg_check_tree(const fz_config *c, fz_error *err);
 

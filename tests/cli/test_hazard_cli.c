@@ -360,3 +360,15 @@ Test(hazard_cli, usage_errors_and_report_on_a_foreign_file_exit_2) {
   cr_expect(strstr(r.out, "--threads") != NULL);
   run_free(&r);
 }
+
+Test(hazard_cli, a_seed_beyond_64_bits_exits_2_with_the_number_as_given) {
+  /* --seed 18446744073709551616 (2^64) was reported as -1 */
+  const char *c = cfg("seed.cfg", "");
+  run_result r = run("hazard", c, "-o", "seed.h5", "--seed", "18446744073709551616", NULL);
+  cr_expect_eq(r.status, 2, "%s", r.err);
+  cr_expect(strstr(r.err, "--seed 18446744073709551616: simulation.seed = 18446744073709551616") !=
+                NULL,
+            "%s", r.err);
+  cr_expect(access(tmp("seed.h5"), F_OK) != 0);
+  run_free(&r);
+}

@@ -400,3 +400,89 @@ Test(config, a_setting_ends_with_a_semicolon_a_comma_or_nothing) {
   cr_assert_eq(fz_config_load(p, NULL, 0, &c, &err), FZ_EINPUT);
   cr_expect_not_null(strstr(err.msg, "c.cfg:1: syntax error"), "%s", err.msg);
 }
+
+/* ------------------------------------------------------------------ */
+/* Integers at 64 bits (libconfig 1.5 reads a literal without L into 32 bits)  */
+/* ------------------------------------------------------------------ */
+
+/* A hazard config with simulation = { TEXT } (the hazard schema's integer keys). */
+static fz_status load_simulation(const char *text, const fz_override *ov, int n, fz_config **c,
+                                 fz_error *err) {
+  char cfg[1024];
+  snprintf(cfg, sizeof cfg,
+           "munition = { burst = [0.0, 0.0, 1.0]; };\n"
+           "segments = ( { x0 = 0.0; x1 = 0.1; d_out = [0.06, 0.06]; t_wall = 0.005; } );\n"
+           "simulation = { %s };\n",
+           text);
+  return fz_config_load_schema(write_cfg("c.cfg", cfg), fz_cfg_schemas_hazard(), ov, n, c, err);
+}
+
+static long int_of(const fz_config *c, const char *path) {
+  long v = -1;
+  cr_assert(fz_config_get_int(c, path, &v));
+  return v;
+}
+
+Test(config, an_integer_beyond_32_bits_is_read_in_full) {
+  fz_config *c = NULL;
+  fz_error err;
+  /* 2^32 + 400 was read as 400, 2^31 as -2^31 */
+  cr_assert_eq(load_simulation("samples = 4294967696; seed = 2147483648;", NULL, 0, &c, &err),
+               FZ_OK, "%s", err.msg);
+  cr_expect_eq(int_of(c, "simulation.samples"), 4294967696L);
+  cr_expect_eq(int_of(c, "simulation.seed"), 2147483648L);
+  fz_config_free(c);
+}
+
+Test(config, the_largest_documented_count_is_accepted) {
+  fz_config *c = NULL;
+  fz_error err;
+  /* simulation.samples <= 1e12: written as an integer it wrapped to -727379968 and was refused */
+  cr_assert_eq(load_simulation("samples = 1000000000000;", NULL, 0, &c, &err), FZ_OK, "%s",
+               err.msg);
+  cr_expect_eq(int_of(c, "simulation.samples"), 1000000000000L);
+  fz_config_free(c);
+}
+
+Test(config, a_count_out_of_range_is_refused_with_the_number_as_written) {
+  fz_config *c = NULL;
+  fz_error err;
+  cr_assert_eq(load_simulation("samples = 1000000000001;", NULL, 0, &c, &err), FZ_EINPUT);
+  cr_expect(strstr(err.msg, "c.cfg:3: simulation.samples = 1000000000001: must be within [1, "
+                            "1e+12]") != NULL,
+            "%s", err.msg);
+}
+
+Test(config, a_seed_beyond_64_bits_is_refused_with_the_number_as_written) {
+  fz_config *c = NULL;
+  fz_error err;
+  /* 2^64 was read as -1 */
+  cr_assert_eq(load_simulation("seed = 18446744073709551616;", NULL, 0, &c, &err), FZ_EINPUT);
+  cr_expect(strstr(err.msg, "simulation.seed = 18446744073709551616: must be within [0, "
+                            "9007199254740991]") != NULL,
+            "%s", err.msg);
+}
+
+Test(config, an_override_beyond_64_bits_is_refused_with_its_text) {
+  fz_config *c = NULL;
+  fz_error err;
+  const fz_override ov = {.path = "simulation.seed", .value = "18446744073709551616"};
+  cr_assert_eq(load_simulation("", &ov, 1, &c, &err), FZ_EINPUT);
+  cr_expect(strstr(err.msg, "simulation.seed = 18446744073709551616") != NULL, "%s", err.msg);
+}
+
+Test(config, numbers_in_strings_and_comments_are_left_as_written) {
+  fz_config *c = NULL;
+  fz_error err;
+  cr_assert_eq(load_simulation("samples = 4; # 99999999999999999999\n"
+                               "aero = \"point-mass\"; /* 4294967696 */",
+                               NULL, 0, &c, &err),
+               FZ_OK, "%s", err.msg);
+  cr_expect_eq(int_of(c, "simulation.samples"), 4);
+  cr_expect_not_null(strstr(fz_config_text(c), "point-mass"));
+  fz_config_free(c);
+  /* a string holding digits keeps them: the preset name is refused as written */
+  const fz_override ov = {.path = "simulation.aero", .value = "\"x4294967696\""};
+  cr_assert_eq(load_simulation("", &ov, 1, &c, &err), FZ_EINPUT);
+  cr_expect(strstr(err.msg, "\"x4294967696\"") != NULL, "%s", err.msg);
+}
