@@ -195,11 +195,14 @@ clean:
 FUZZ_SECONDS ?= 60
 FUZZ_CC      ?= clang
 FUZZ_BUILD   := build/fuzz
-FUZZ_NAMES   := fuzz_config fuzz_override fuzz_args
+FUZZ_NAMES   := fuzz_config fuzz_override fuzz_args fuzz_report
 FUZZ_SAN     := -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer
 FUZZ_CFLAGS  := -std=c11 -O1 -g -fno-math-errno -Wall -Wextra -pedantic -Werror -D_DEFAULT_SOURCE \
                 -Wno-pass-failed -fopenmp $(SRC_INC) $(PKG_CFLAGS) $(FUZZ_SAN)
-FUZZ_OPTS    := -timeout=10 -rss_limit_mb=2048 -max_len=4096 -close_fd_mask=3 -print_final_stats=1
+FUZZ_OPTS    := -timeout=10 -rss_limit_mb=2048 -close_fd_mask=3 -print_final_stats=1
+# longest input: configs and argument lists fit in 4 kB; fuzz_report's seeds are zone files
+# of 40 to 60 kB, which must be mutated whole
+FUZZ_MAX_LEN = $(if $(filter fuzz_report,$(1)),131072,4096)
 FUZZ_LIB_OBJ := $(patsubst src/%.c,$(FUZZ_BUILD)/src/%.o,$(LIB_SRC))
 FUZZ_LIB     := $(FUZZ_BUILD)/libfragzone.a
 FUZZ_BINS    := $(addprefix $(FUZZ_BUILD)/,$(FUZZ_NAMES))
@@ -234,12 +237,13 @@ $(FUZZ_BUILD)/fuzz_%: tests/fuzz/fuzz_%.c $(wildcard tests/fuzz/*.h) src/cli/cmd
 $(addprefix fuzz-run-,$(FUZZ_NAMES)): fuzz-run-%: $(FUZZ_BUILD)/%
 	@mkdir -p $(FUZZ_BUILD)/corpus/$* tests/fuzz/crashes
 	$(FUZZ_BUILD)/$* $(FUZZ_BUILD)/corpus/$* tests/fuzz/corpus/$* $(FUZZ_OPTS) \
-	  -max_total_time=$(FUZZ_SECONDS) -artifact_prefix=tests/fuzz/crashes/$*-
+	  -max_len=$(call FUZZ_MAX_LEN,$*) -max_total_time=$(FUZZ_SECONDS) \
+	  -artifact_prefix=tests/fuzz/crashes/$*-
 
 fuzz-merge: $(FUZZ_BINS)
 	@for h in $(FUZZ_NAMES); do mkdir -p $(FUZZ_BUILD)/corpus/$$h && \
-	  $(FUZZ_BUILD)/$$h -merge=1 $(FUZZ_OPTS) tests/fuzz/corpus/$$h $(FUZZ_BUILD)/corpus/$$h \
-	  || exit 1; done
+	  $(FUZZ_BUILD)/$$h -merge=1 $(FUZZ_OPTS) -max_len=131072 tests/fuzz/corpus/$$h \
+	  $(FUZZ_BUILD)/corpus/$$h || exit 1; done
 
 # the replay test #includes the harnesses: rebuild it when they change
 $(BUILD)/tests/io/test_fuzz_replay.o: $(wildcard tests/fuzz/*.c tests/fuzz/*.h) src/cli/cmd_flight.c

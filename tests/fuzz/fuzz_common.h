@@ -10,7 +10,8 @@
  *
  * Nothing is left on disk: the file is a memfd (Linux), opened by the reader
  * through /proc/self/fd/N and closed after each input; where memfd_create is
- * missing, a mkstemp file is unlinked after each input.
+ * missing, or the reader needs a real path (HDF5), a mkstemp file is unlinked after
+ * each input.
  */
 #ifndef FZ_FUZZ_COMMON_H
 #define FZ_FUZZ_COMMON_H
@@ -44,10 +45,20 @@
 #define FZ_FUZZ_ASAN 1
 #endif
 #endif
+/*
+ * HDF5 1.10.8 leaks the metadata it was decoding when a damaged object header or heap
+ * fails its checks part way (the entry H5C_protect was loading is dropped, not freed):
+ * again in the Debian library, bounded (one entry per damaged object) and the program
+ * exits after reporting the damaged file; tests/fuzz/crashes/fuzz_report-leak-hdf5-*
+ * keep the inputs. libhdf5 has no frame pointers, so the sanitizers' fast unwinder stops
+ * at its first frame and the suppression names the library, not the function: a block
+ * fragzone allocates itself still shows, and `make memcheck` (valgrind, full stacks)
+ * checks the reading of a good zone file for leaks of HDF5's buffers too.
+ */
 #ifdef FZ_FUZZ_ASAN
 const char *__lsan_default_suppressions(void);
 const char *__lsan_default_suppressions(void) {
-  return "leak:strbuf_append\nleak:libconfig_yylex\n";
+  return "leak:strbuf_append\nleak:libconfig_yylex\nleak:libhdf5_serial.so\n";
 }
 #endif
 
@@ -58,18 +69,23 @@ typedef struct {
   char path[64];
 } fz_fuzz_file;
 
-/** Write size bytes to a fresh file; returns 0 on success. */
-static inline int fz_fuzz_file_open(fz_fuzz_file *f, const void *data, size_t size) {
+/** Write size bytes to a fresh file (a memfd where there is one, unless real = 1: a mkstemp
+ *  file in /dev/shm, $TMPDIR or /tmp, for readers such as HDF5 that resolve the file's real
+ *  path, which a memfd has not); returns 0 on success. */
+static inline int fz_fuzz_file_make(fz_fuzz_file *f, const void *data, size_t size, int real) {
   f->unlink_after = 0;
-#if defined(__linux__) && defined(MFD_CLOEXEC)
-  f->fd = memfd_create("fz_fuzz", MFD_CLOEXEC);
-  if (f->fd >= 0)
-    snprintf(f->path, sizeof f->path, "/proc/self/fd/%d", f->fd);
-#else
   f->fd = -1;
+#if defined(__linux__) && defined(MFD_CLOEXEC)
+  if (!real) {
+    f->fd = memfd_create("fz_fuzz", MFD_CLOEXEC);
+    if (f->fd >= 0)
+      snprintf(f->path, sizeof f->path, "/proc/self/fd/%d", f->fd);
+  }
 #endif
   if (f->fd < 0) {
     const char *tmp = getenv("TMPDIR");
+    if (access("/dev/shm", W_OK) == 0)
+      tmp = "/dev/shm";
     snprintf(f->path, sizeof f->path, "%s/fz_fuzz_XXXXXX", tmp && *tmp ? tmp : "/tmp");
     f->fd = mkstemp(f->path);
     if (f->fd < 0)
@@ -89,6 +105,11 @@ static inline int fz_fuzz_file_open(fz_fuzz_file *f, const void *data, size_t si
     size -= (size_t)w;
   }
   return 0;
+}
+
+/** Write size bytes to a fresh file; returns 0 on success. */
+static inline int fz_fuzz_file_open(fz_fuzz_file *f, const void *data, size_t size) {
+  return fz_fuzz_file_make(f, data, size, 0);
 }
 
 static inline void fz_fuzz_file_close(fz_fuzz_file *f) {

@@ -14,6 +14,7 @@
 #include "fuzz/fuzz_args.c"
 #include "fuzz/fuzz_config.c"
 #include "fuzz/fuzz_override.c"
+#include "fuzz/fuzz_report.c"
 
 #include <criterion/criterion.h>
 
@@ -34,6 +35,7 @@ static const struct {
     {"fuzz_config", fz_fuzz_config},
     {"fuzz_override", fz_fuzz_override},
     {"fuzz_args", fz_fuzz_args},
+    {"fuzz_report", fz_fuzz_report},
 };
 #define N_HARNESSES (sizeof harnesses / sizeof harnesses[0])
 
@@ -132,6 +134,9 @@ Test(fuzz_replay, override_corpus_is_handled) {
 }
 Test(fuzz_replay, args_corpus_is_handled) {
   replay_corpus("fuzz_args", fz_fuzz_args);
+}
+Test(fuzz_replay, report_corpus_is_handled) {
+  replay_corpus("fuzz_report", fz_fuzz_report);
 }
 
 Test(fuzz_replay, crash_reproducers_are_handled) {
