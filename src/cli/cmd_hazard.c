@@ -233,6 +233,9 @@ typedef struct {
   long long sessions;
   double last_ckpt, ckpt_cost; /* wall clock of the last checkpoint, and its cost [s] */
   long checkpoints;
+  int behind; /* the last block's checkpoint was skipped (at behind_pos, behind_fs) */
+  fz_farm_position behind_pos;
+  fz_farm_stats behind_fs;
   fz_error err; /* what a hook failed with */
   fz_status st;
 } run_ctx;
@@ -269,6 +272,21 @@ static int on_record(void *user, const fz_farm_flight *f) {
  * stats and the position, so a kill loses at most the block in flight. Only when writing a
  * checkpoint takes more than 0.1 s (a huge grid) are they spaced out, to at most a
  * twentieth of the run's time. */
+/* A checkpoint of the zone, the stats and the position pos; 1 (r->st, r->err set) on failure. */
+static int checkpoint(run_ctx *r, const fz_farm_position *pos, const fz_farm_stats *fs) {
+  const double t0 = omp_get_wtime();
+  fz_zone_state_save(r->zone, r->state);
+  memcpy(r->state + r->zone_bytes, fs, sizeof *fs);
+  fz_h5s_meta m = {.round = pos->round, .next = pos->next, .sessions = r->sessions};
+  if ((r->st = fz_h5s_checkpoint(r->h5, r->state, &m, &r->err)) != FZ_OK)
+    return 1;
+  r->ckpt_cost = omp_get_wtime() - t0;
+  r->last_ckpt = fs->wall_s;
+  r->checkpoints++;
+  r->behind = 0;
+  return 0;
+}
+
 static int on_block(void *user, const fz_farm_position *pos, const fz_farm_stats *fs) {
   run_ctx *r = user;
   if (!r->h5)
@@ -281,18 +299,25 @@ static int on_block(void *user, const fz_farm_position *pos, const fz_farm_stats
     r->rows.n = 0;
   }
   const double now = fs->wall_s;
-  if (r->checkpoints > 0 && r->ckpt_cost > 0.1 && now - r->last_ckpt < 20.0 * r->ckpt_cost)
+  if (r->checkpoints > 0 && r->ckpt_cost > 0.1 && now - r->last_ckpt < 20.0 * r->ckpt_cost) {
+    r->behind = 1; /* written at the end if no later block's is: see final_checkpoint */
+    r->behind_pos = *pos;
+    r->behind_fs = *fs;
     return 0;
-  const double t0 = omp_get_wtime();
-  fz_zone_state_save(r->zone, r->state);
-  memcpy(r->state + r->zone_bytes, fs, sizeof *fs);
-  fz_h5s_meta m = {.round = pos->round, .next = pos->next, .sessions = r->sessions};
-  if ((r->st = fz_h5s_checkpoint(r->h5, r->state, &m, &r->err)) != FZ_OK)
-    return 1;
-  r->ckpt_cost = omp_get_wtime() - t0;
-  r->last_ckpt = now;
-  r->checkpoints++;
-  return 0;
+  }
+  return checkpoint(r, pos, fs);
+}
+
+/* The checkpoint of the run's end when the last block's was skipped: a run killed while its
+ * complete file is written resumes with nothing left to fly. */
+static fz_status final_checkpoint(run_ctx *r, fz_error *err) {
+  if (!r->h5 || !r->behind)
+    return FZ_OK;
+  if (checkpoint(r, &r->behind_pos, &r->behind_fs) != 0) {
+    *err = r->err;
+    return r->st;
+  }
+  return FZ_OK;
 }
 
 static int on_progress(void *user, long done, long total, double elapsed) {
@@ -551,7 +576,8 @@ int fz_cmd_hazard(int argc, char **argv, const char *command_line) {
   }
   if (rank == 0) {
     fz_zone_output zout;
-    if ((st = fz_zone_finish(zone, &zout, &err)) == FZ_OK &&
+    if ((st = final_checkpoint(&rctx, &err)) == FZ_OK &&
+        (st = fz_zone_finish(zone, &zout, &err)) == FZ_OK &&
         (st = fz_h5s_finish(h5, &err)) == FZ_OK &&
         (st = fz_zonefile_write(h5->file, sc, smp, &zout, &fs, command_line, rctx.sessions,
                                 &err)) == FZ_OK &&
@@ -562,6 +588,11 @@ int fz_cmd_hazard(int argc, char **argv, const char *command_line) {
         exit_code = fz_cli_fail(st, &err);
     } else {
       exit_code = fz_cli_fail(st, &err);
+      if (h5->seq > 0) /* the partial file is untouched by the final write */
+        fprintf(stderr,
+                "fragzone hazard: %s keeps the run's last checkpoint: run again with --resume "
+                "to finish it\n",
+                h5->partial);
     }
   }
 done:

@@ -4,9 +4,11 @@
  *
  * FZ_CRASH_AT=NAME or FZ_CRASH_AT=NAME:N in the environment makes fz_crashpoint(NAME, n) send
  * SIGKILL to the process when n == N (any n without ":N"). Unset, it costs one getenv per call,
- * and it is only called at checkpoints and in the final write. The points: "checkpoint:N" after
- * checkpoint N is complete; "finish" after the checkpoint is dropped; "close", "fsync" and
- * "rename" after those steps of the final write (h5stream.c).
+ * and it is only called at checkpoints and in the final write. The points (h5stream.c):
+ * "checkpoint:N" after checkpoint N is complete; then the phases of the final write: "finish"
+ * when the complete file "<output>.tmp" is made (root attributes, /fragments copied), "close"
+ * when it is closed with every dataset, "fsync" when it is on disk, "rename" when it is under
+ * the output's name (the partial file still there), "cleanup" when the partial file is gone.
  */
 #ifndef FZ_CRASHPOINT_H
 #define FZ_CRASHPOINT_H

@@ -39,7 +39,9 @@ void fz_h5s_partial_name(const char *path, char *out, size_t n) {
 }
 
 static void reset(fz_h5s_file *f) {
-  f->file = f->state[0] = f->state[1] = f->marker = H5I_INVALID_HID;
+  f->file = f->partial_file = f->state[0] = f->state[1] = f->marker = H5I_INVALID_HID;
+  f->tmp[0] = '\0';
+  f->tmp_made = 0;
   for (int c = 0; c < FZ_H5S_MAX_COLS; c++)
     f->col_ds[c] = H5I_INVALID_HID;
   f->seq = 0;
@@ -63,15 +65,22 @@ static void close_objects(fz_h5s_file *f) {
 
 void fz_h5s_close(fz_h5s_file *f) {
   close_objects(f);
+  const int complete = f->tmp_made; /* f->file is then the complete file */
   if (f->file >= 0)
     fz_h5_close_file(f->file);
-  f->file = H5I_INVALID_HID;
+  if (f->partial_file >= 0)
+    fz_h5_close_file(f->partial_file);
+  f->file = f->partial_file = H5I_INVALID_HID;
+  if (complete)
+    remove(f->tmp); /* not renamed: the partial file is what a resume needs */
+  f->tmp_made = 0;
 }
 
 static fz_status set_names(fz_h5s_file *f, const char *path, fz_error *err) {
   if (snprintf(f->path, sizeof f->path, "%s", path) >= (int)sizeof f->path)
     return fz_error_set(err, FZ_EIO, "%s: path too long", path);
   fz_h5s_partial_name(path, f->partial, sizeof f->partial);
+  snprintf(f->tmp, sizeof f->tmp, "%s.tmp", path);
   return FZ_OK;
 }
 
@@ -474,41 +483,83 @@ fz_status fz_h5s_checkpoint(fz_h5s_file *f, const void *state, fz_h5s_meta *meta
   return FZ_OK;
 }
 
+/* Root attribute name of the partial file, copied to the complete file. */
+static fz_status copy_root_attr(fz_h5s_file *f, const char *name, fz_error *err) {
+  char *v = fz_zonefile_attr_string(f->partial_file, name);
+  fz_status st =
+      v ? attr_str(f->file, name, v, f->tmp, err)
+        : fz_error_set(err, FZ_EIO, "%s: cannot read the attribute %s", f->partial, name);
+  free(v);
+  return st;
+}
+
 fz_status fz_h5s_finish(fz_h5s_file *f, fz_error *err) {
   close_objects(f);
-  if (H5Ldelete(f->file, "checkpoint", H5P_DEFAULT) < 0 ||
-      H5Adelete_by_name(f->file, "/", "resume_config", H5P_DEFAULT) < 0 ||
-      H5Adelete_by_name(f->file, "/", "resume_settings", H5P_DEFAULT) < 0)
-    return fz_error_set(err, FZ_EIO, "%s: cannot remove the checkpoint", f->partial);
+  f->partial_file = f->file;
+  hid_t fapl = fz_h5_fapl();
+  f->file = fapl >= 0 ? H5Fcreate(f->tmp, H5F_ACC_TRUNC, H5P_DEFAULT, fapl) : H5I_INVALID_HID;
+  if (fapl >= 0)
+    H5Pclose(fapl);
+  fz_status st = FZ_OK;
+  if (f->file < 0)
+    st = fz_error_set(err, FZ_EIO, "%s: cannot create the HDF5 file (disk full?)", f->tmp);
+  else
+    f->tmp_made = 1; /* ours to remove if it is not renamed */
+  /* the partial file's first session made the run: its config and time of creation */
+  if (st == FZ_OK &&
+      (st = attr_str(f->file, "fragzone_version", FZ_VERSION, f->tmp, err)) == FZ_OK &&
+      (st = copy_root_attr(f, "config", err)) == FZ_OK)
+    st = copy_root_attr(f, "created", err);
+  if (st == FZ_OK && f->ncols > 0 &&
+      H5Ocopy(f->partial_file, "fragments", f->file, "fragments", H5P_DEFAULT, H5P_DEFAULT) < 0)
+    st = fz_error_set(err, FZ_EIO, "%s: cannot copy /fragments from %s (disk full?)", f->tmp,
+                      f->partial);
+  if (st != FZ_OK) {
+    fz_h5s_close(f);
+    return st;
+  }
   fz_crashpoint("finish", 0);
   return FZ_OK;
 }
 
 fz_status fz_h5s_commit(fz_h5s_file *f, fz_error *err) {
-  close_objects(f);
   herr_t rc = fz_h5_close_file(f->file);
   f->file = H5I_INVALID_HID;
-  if (rc < 0)
+  if (rc < 0) {
+    fz_h5s_close(f);
     return fz_error_set(err, FZ_EIO,
-                        "%s: error closing the HDF5 file (disk full?); the partial "
-                        "file is kept",
-                        f->partial);
+                        "%s: error closing the HDF5 file (disk full?); %s is kept, with the run's "
+                        "last checkpoint",
+                        f->tmp, f->partial);
+  }
   fz_crashpoint("close", 0);
   /* the data on disk before the name: a crash after the rename must not leave a file that
    * looks complete but is not */
-  int fd = open(f->partial, O_RDONLY);
+  int fd = open(f->tmp, O_RDONLY);
   if (fd < 0 || fsync(fd) != 0) {
     int e = errno;
     if (fd >= 0)
       close(fd);
-    return fz_error_set(err, FZ_EIO, "%s: cannot sync the file: %s", f->partial, strerror(e));
+    fz_h5s_close(f);
+    return fz_error_set(err, FZ_EIO, "%s: cannot sync the file: %s; %s is kept", f->tmp,
+                        strerror(e), f->partial);
   }
   close(fd);
   fz_crashpoint("fsync", 0);
-  if (rename(f->partial, f->path) != 0)
-    return fz_error_set(err, FZ_EIO, "%s: cannot rename %s over it: %s", f->path, f->partial,
-                        strerror(errno));
+  if (rename(f->tmp, f->path) != 0) {
+    int e = errno;
+    fz_h5s_close(f);
+    return fz_error_set(err, FZ_EIO, "%s: cannot rename %s over it: %s; %s is kept", f->path,
+                        f->tmp, strerror(e), f->partial);
+  }
+  f->tmp_made = 0;
   fz_crashpoint("rename", 0);
+  /* complete under its name: the partial file is no longer needed */
+  if (f->partial_file >= 0)
+    fz_h5_close_file(f->partial_file);
+  f->partial_file = H5I_INVALID_HID;
+  remove(f->partial);
+  fz_crashpoint("cleanup", 0);
   fz_sync_dir(f->path);
   return FZ_OK;
 }

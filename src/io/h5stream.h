@@ -22,10 +22,15 @@
  * checksum is verified on resume); rows appended after the last checkpoint are cut off.
  * Only the /fragments extensions touch metadata, each followed by a flush.
  *
- * Completing: fz_h5s_finish deletes /checkpoint (its space is reused by the grids written
- * next, in the same session), fz_h5s_commit closes and renames the partial over the
- * output. Errors are FZ_EIO with a message naming the file and the object (FZ_EINPUT for
- * a partial file of another run, explaining the difference).
+ * Completing. The partial file is not written to again: its last checkpoint stays valid
+ * until the complete file is in place. fz_h5s_finish makes the complete file under a
+ * temporary name "<output>.tmp" (the root attributes, and /fragments copied from the
+ * partial file) for the caller's final datasets; fz_h5s_commit closes it, syncs it to disk,
+ * renames it over the output and only then removes the partial file. A run killed or failing
+ * (a full disk) at any point of this is therefore either complete, or resumable from the
+ * partial file as it was after its last checkpoint (crashpoint.h names each phase). Errors
+ * are FZ_EIO with a message naming the file and the object (FZ_EINPUT for a partial file of
+ * another run, explaining the difference).
  */
 #ifndef FZ_H5STREAM_H
 #define FZ_H5STREAM_H
@@ -51,9 +56,12 @@ typedef struct {
 } fz_h5s_meta;
 
 typedef struct {
-  hid_t file;
+  hid_t file;         /**< the partial file while the run goes, the complete one after finish */
+  hid_t partial_file; /**< after finish: the partial file, kept open read-only in effect */
   char path[4096];    /**< final name */
   char partial[4200]; /**< "<path>.partial" */
+  char tmp[4200];     /**< "<path>.tmp": the complete file before its rename */
+  int tmp_made;       /**< tmp was created by fz_h5s_finish and not yet renamed */
   size_t state_bytes;
   hid_t state[2], marker;
   long long seq; /**< checkpoints written (the marker's sequence number) */
@@ -88,14 +96,18 @@ fz_status fz_h5s_append(fz_h5s_file *f, size_t n, const void *const *columns, fz
  *  rows) crash-safely as described above. */
 fz_status fz_h5s_checkpoint(fz_h5s_file *f, const void *state, fz_h5s_meta *meta, fz_error *err);
 
-/** The run is complete: drop /checkpoint and the resume attributes; the file stays open
- *  (f->file) for the final datasets. */
+/** The run is complete: make the complete file "<path>.tmp" with the root attributes of
+ *  every fragzone file and the /fragments table copied from the partial file, which is
+ *  left as it is; f->file is then the complete file, open for the final datasets. On
+ *  failure the temporary is removed and the partial file is still resumable. */
 fz_status fz_h5s_finish(fz_h5s_file *f, fz_error *err);
 
-/** Close and rename the partial file over the output. */
+/** Close the complete file, sync it, rename it over the output, then remove the partial
+ *  file. On failure the partial file is kept, resumable. */
 fz_status fz_h5s_commit(fz_h5s_file *f, fz_error *err);
 
-/** Close, keeping the partial file (a failed or stopped run stays resumable). */
+/** Close, keeping the partial file (a failed or stopped run stays resumable) and removing
+ *  a complete file not yet renamed. */
 void fz_h5s_close(fz_h5s_file *f);
 
 #endif

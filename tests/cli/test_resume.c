@@ -25,6 +25,7 @@
 #include <stdlib.h>
 #include <string.h>
 #include <sys/resource.h>
+#include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -359,4 +360,71 @@ Test(resume, resume_settings_of_several_strings_are_refused) {
   H5Tclose(t);
   H5Fclose(f);
   expect_resume_refused(c, "rs.h5", "not a partial fragzone hazard file");
+}
+
+/* ------------------------------------------------------------------ */
+/* The final write                                                     */
+/* ------------------------------------------------------------------ */
+
+/* Killed at one phase of the final write (crashpoint.h), a run is either complete, its file
+ * the uninterrupted run's, or not there and resumable to it from its last checkpoint. */
+static void killed_in_the_final_write(const char *point, int complete) {
+  const char *c = cfg("fw.cfg", "");
+  const char *ref[] = {"hazard", c, "-o", "ref.h5", "--fragments", "--samples", "100", NULL};
+  char *e = NULL;
+  cr_assert_eq(run(ref, &e, NULL), 0, "%s", e);
+  free(e);
+  const char *args[] = {"hazard", c, "-o", "fw.h5", "--fragments", "--samples", "100", NULL};
+  run_killed_at(point, args);
+  if (complete) {
+    cr_assert(access(tmp("fw.h5"), F_OK) == 0, "killed at %s: no file", point);
+  } else {
+    cr_assert(access(tmp("fw.h5"), F_OK) != 0, "killed at %s: a file under the final name", point);
+    cr_assert(access(tmp("fw.h5.partial"), F_OK) == 0, "killed at %s: no partial file", point);
+    const char *res[] = {"hazard",    c,     "-o",       "fw.h5", "--fragments",
+                         "--samples", "100", "--resume", NULL};
+    cr_assert_eq(run(res, &e, NULL), 0, "killed at %s, the resume failed: %s", point, e);
+    cr_expect(strstr(e, "resuming fw.h5.partial: 200 flights done") != NULL, "%s", e);
+    free(e);
+    cr_expect(access(tmp("fw.h5.partial"), F_OK) != 0, "the partial file is gone");
+  }
+  cr_expect(access(tmp("fw.h5.tmp"), F_OK) != 0 || !complete, "a temporary left beside the file");
+  cr_expect(fzt_expect_same_h5(tmp("ref.h5"), tmp("fw.h5")) > 60, "too few datasets compared");
+}
+
+Test(resume, killed_when_the_complete_file_is_made_it_resumes) {
+  killed_in_the_final_write("finish", 0);
+}
+Test(resume, killed_after_the_complete_file_is_closed_it_resumes) {
+  killed_in_the_final_write("close", 0);
+}
+Test(resume, killed_after_the_complete_file_is_synced_it_resumes) {
+  killed_in_the_final_write("fsync", 0);
+}
+Test(resume, killed_after_the_rename_the_file_is_complete) {
+  killed_in_the_final_write("rename", 1);
+}
+Test(resume, killed_after_the_partial_file_is_removed_the_file_is_complete) {
+  killed_in_the_final_write("cleanup", 1);
+}
+
+Test(resume, a_failed_final_write_keeps_the_partial_file_resumable) {
+  /* the complete file cannot be made (its temporary name is taken by a directory), as a full
+   * disk fails it: exit 1, and the partial file still resumes once the way is clear */
+  const char *c = cfg("ff.cfg", "");
+  cr_assert_eq(mkdir(tmp("ff.h5.tmp"), 0700), 0);
+  const char *args[] = {"hazard", c, "-o", "ff.h5", "--fragments", "--samples", "100", NULL};
+  char *e = NULL;
+  cr_expect_eq(run(args, &e, NULL), 1, "%s", e);
+  cr_expect(strstr(e, "ff.h5.tmp") != NULL && strstr(e, "--resume") != NULL, "%s", e);
+  free(e);
+  cr_assert(access(tmp("ff.h5.partial"), F_OK) == 0, "no partial file");
+  cr_assert_eq(rmdir(tmp("ff.h5.tmp")), 0);
+  const char *res[] = {"hazard",    c,     "-o",       "ff.h5", "--fragments",
+                       "--samples", "100", "--resume", NULL};
+  cr_expect_eq(run(res, &e, NULL), 0, "%s", e);
+  free(e);
+  const char *ref[] = {"hazard", c, "-o", "ffref.h5", "--fragments", "--samples", "100", NULL};
+  cr_assert_eq(run(ref, NULL, NULL), 0);
+  fzt_expect_same_h5(tmp("ffref.h5"), tmp("ff.h5"));
 }
