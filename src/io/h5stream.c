@@ -19,19 +19,53 @@
 #include <time.h>
 #include <unistd.h>
 
-#define MARKER_MAGIC 0x31544b43505a46LL /* "FZPCKT1" */
-#define MARKER_N 8 /* magic, seq, slot, round, next, rows, sessions, checksum of the image */
-#define MARKER_WORDS (MARKER_N + 1) /* + checksum of the marker's words */
+#define MARKER_MAGIC 0x32544b43505a46LL   /* "FZPCKT2" */
+#define MARKER_MAGIC_1 0x31544b43505a46LL /* "FZPCKT1": the image only was covered */
 
-/* FNV-1a, 64 bits: cheap and enough to tell a torn image from a complete one. */
-static uint64_t fnv1a(const void *p, size_t n) {
+/* The root attributes a resume reads (compares, or copies into the complete file): each is
+ * covered by the marker, in this order. */
+static const char *const covered_attrs[] = {"fragzone_version", "config",        "created",
+                                            "command",          "resume_config", "resume_settings"};
+#define N_ATTRS ((int)(sizeof covered_attrs / sizeof covered_attrs[0]))
+
+/* The marker's words: where the run stands, and a checksum of everything a resume reads:
+ * the state image, each covered attribute and each /fragments column's rows up to `rows`;
+ * then the checksum of the words before it. */
+enum {
+  M_MAGIC,
+  M_SEQ,
+  M_SLOT,
+  M_ROUND,
+  M_NEXT,
+  M_ROWS,
+  M_SESSIONS,
+  M_IMAGE,
+  M_NCOLS,
+  M_ATTRS,
+  M_COLS = M_ATTRS + FZ_H5S_ATTRS,
+  MARKER_N = M_COLS + FZ_H5S_MAX_COLS
+};
+#define MARKER_WORDS (MARKER_N + 1)
+
+#define FNV_BASIS 1469598103934665603ULL
+
+/* FNV-1a, 64 bits, continued from h: cheap, and enough to tell a torn or damaged image, row
+ * or attribute from the one written (not meant against a forgery). */
+static uint64_t fnv1a_more(uint64_t h, const void *p, size_t n) {
   const unsigned char *b = p;
-  uint64_t h = 1469598103934665603ULL;
   for (size_t i = 0; i < n; i++) {
     h ^= b[i];
     h *= 1099511628211ULL;
   }
   return h;
+}
+
+static uint64_t fnv1a(const void *p, size_t n) {
+  return fnv1a_more(FNV_BASIS, p, n);
+}
+
+static size_t col_bytes(const fz_h5s_col *c) {
+  return c->is_int ? sizeof(int) : sizeof(double);
 }
 
 void fz_h5s_partial_name(const char *path, char *out, size_t n) {
@@ -126,6 +160,8 @@ static fz_status create_table(fz_h5s_file *f, const fz_h5s_col *cols, int ncols,
     return fz_error_set(err, FZ_EINTERNAL, "h5stream: %d columns, at most %d", ncols,
                         FZ_H5S_MAX_COLS);
   f->ncols = ncols;
+  for (int c = 0; c < FZ_H5S_MAX_COLS; c++)
+    f->col_hash[c] = FNV_BASIS;
   if (ncols == 0)
     return FZ_OK;
   hid_t g = H5Gcreate2(f->file, "fragments", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
@@ -188,13 +224,13 @@ fz_status fz_h5s_create(fz_h5s_file *f, const char *path, const char *config_tex
       strftime(created, sizeof created, "%Y-%m-%dT%H:%M:%SZ", &tm);
   }
   hid_t g = H5I_INVALID_HID;
-  if ((st = attr_str(f->file, "fragzone_version", FZ_VERSION, f->partial, err)) != FZ_OK ||
-      (st = attr_str(f->file, "config", config_text, f->partial, err)) != FZ_OK ||
-      (st = attr_str(f->file, "created", created, f->partial, err)) != FZ_OK ||
-      (st = attr_str(f->file, "command", command, f->partial, err)) != FZ_OK ||
-      (st = attr_str(f->file, "resume_config", resume_config, f->partial, err)) != FZ_OK ||
-      (st = attr_str(f->file, "resume_settings", resume_settings, f->partial, err)) != FZ_OK)
-    goto fail;
+  const char *values[N_ATTRS] = {FZ_VERSION, config_text,   created,
+                                 command,    resume_config, resume_settings};
+  for (int i = 0; i < N_ATTRS; i++) {
+    if ((st = attr_str(f->file, covered_attrs[i], values[i], f->partial, err)) != FZ_OK)
+      goto fail;
+    f->attr_hash[i] = fnv1a(values[i], strlen(values[i]));
+  }
   if ((g = H5Gcreate2(f->file, "checkpoint", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT)) < 0 ||
       (f->state[0] = fixed_dataset(g, "state0", H5T_NATIVE_UCHAR, state_bytes)) < 0 ||
       (f->state[1] = fixed_dataset(g, "state1", H5T_NATIVE_UCHAR, state_bytes)) < 0 ||
@@ -290,6 +326,164 @@ static hid_t checked_column(hid_t g, const char *name, hid_t type, hid_t dapl) {
   return ds;
 }
 
+/* Column c of the open table, its first rows rows checksummed as fz_h5s_append did. */
+static int rows_hash(hid_t ds, const fz_h5s_col *col, hsize_t rows, uint64_t *h) {
+  enum { CHUNK = 65536 };
+  double *buf = malloc(CHUNK * sizeof(double));
+  hid_t fs = H5Dget_space(ds);
+  int ok = buf && fs >= 0;
+  *h = FNV_BASIS;
+  for (hsize_t at = 0; ok && at < rows; at += CHUNK) {
+    const hsize_t n = rows - at < CHUNK ? rows - at : CHUNK;
+    hid_t ms = H5Screate_simple(1, &n, NULL);
+    ok = ms >= 0 && H5Sselect_hyperslab(fs, H5S_SELECT_SET, &at, NULL, &n, NULL) >= 0 &&
+         H5Dread(ds, col->is_int ? H5T_NATIVE_INT : H5T_NATIVE_DOUBLE, ms, fs, H5P_DEFAULT, buf) >=
+             0;
+    if (ms >= 0)
+      H5Sclose(ms);
+    if (ok)
+      *h = fnv1a_more(*h, buf, (size_t)n * col_bytes(col));
+  }
+  if (fs >= 0)
+    H5Sclose(fs);
+  free(buf);
+  return ok;
+}
+
+/* fz_h5s_resume once the partial file is open: the marker first, then everything it covers
+ * (a damaged piece is named as such, before any comparison would call it "other"), the
+ * settings, the image and the table. */
+static fz_status resume_checked(fz_h5s_file *f, const char *resume_config,
+                                const char *resume_settings, size_t state_bytes,
+                                const fz_h5s_col *cols, int ncols, void *state, fz_h5s_meta *meta,
+                                int *found, fz_error *err) {
+  if (H5Lexists(f->file, "checkpoint", H5P_DEFAULT) <= 0)
+    return fz_error_set(err, FZ_EINPUT,
+                        "--resume: %s is not a partial fragzone hazard file (no /checkpoint)",
+                        f->partial);
+  if ((f->state[0] = checked_dataset(f->file, "checkpoint/state0", H5T_STD_U8LE, state_bytes)) <
+          0 ||
+      (f->state[1] = checked_dataset(f->file, "checkpoint/state1", H5T_STD_U8LE, state_bytes)) <
+          0 ||
+      (f->marker = checked_dataset(f->file, "checkpoint/marker", H5T_STD_I64LE, MARKER_WORDS)) < 0)
+    return fz_error_set(err, FZ_EINPUT,
+                        "--resume: %s: /checkpoint is incomplete or not of this fragzone build "
+                        "(state0 and state1 of %zu bytes, marker of %d 64-bit words); run "
+                        "without --resume",
+                        f->partial, state_bytes, MARKER_WORDS);
+  long long m[MARKER_WORDS];
+  if (H5Dread(f->marker, H5T_NATIVE_LLONG, H5S_ALL, H5S_ALL, H5P_DEFAULT, m) < 0)
+    return fz_error_set(err, FZ_EINPUT, "--resume: %s: cannot read the checkpoint marker",
+                        f->partial);
+  if (m[M_SEQ] == 0) /* killed before the first checkpoint: nothing to keep */
+    return FZ_OK;
+  const int slot = (int)m[M_SLOT];
+  if (m[M_MAGIC] == MARKER_MAGIC_1)
+    return fz_error_set(err, FZ_EINPUT,
+                        "--resume: %s was made by an older fragzone (its checkpoint does not "
+                        "cover its /fragments rows and attributes); run without --resume",
+                        f->partial);
+  if (m[M_MAGIC] != MARKER_MAGIC || (uint64_t)m[MARKER_N] != fnv1a(m, MARKER_N * sizeof m[0]) ||
+      (slot != 0 && slot != 1) || m[M_SEQ] < 0 || m[M_ROWS] < 0 || m[M_SESSIONS] < 1 ||
+      m[M_NCOLS] != ncols)
+    return fz_error_set(err, FZ_EINPUT,
+                        "--resume: %s: the checkpoint marker is damaged; run without --resume",
+                        f->partial);
+  /* the attributes it covers: read, then compared with this run's */
+  char *value[N_ATTRS] = {NULL};
+  fz_status st = FZ_OK;
+  for (int i = 0; i < N_ATTRS && st == FZ_OK; i++)
+    if (!(value[i] = fz_zonefile_attr_string(f->file, covered_attrs[i])) ||
+        fnv1a(value[i], strlen(value[i])) != (uint64_t)m[M_ATTRS + i])
+      st = fz_error_set(err, FZ_EINPUT,
+                        "--resume: %s: checkpoint %lld is damaged: the attribute %s is not the "
+                        "one it covers; run without --resume",
+                        f->partial, m[M_SEQ], covered_attrs[i]);
+  const char *set = value[N_ATTRS - 1], *cfg = value[N_ATTRS - 2];
+  char why[400];
+  if (st == FZ_OK && strcmp(set, resume_settings) != 0) {
+    st = fz_error_set(err, FZ_EINPUT,
+                      "--resume: %s was made with other settings: it has '%.150s', this run "
+                      "'%.150s'; give the same options, or run without --resume to start afresh",
+                      f->partial, set, resume_settings);
+  } else if (st == FZ_OK && strcmp(cfg, resume_config) != 0) {
+    first_difference(resume_config, cfg, why, sizeof why);
+    st = fz_error_set(err, FZ_EINPUT,
+                      "--resume: %s was made with other settings (%s); resume with the same "
+                      "config and --set options, or run without --resume to start afresh",
+                      f->partial, why);
+  }
+  for (int i = 0; i < N_ATTRS; i++) {
+    if (value[i])
+      f->attr_hash[i] = fnv1a(value[i], strlen(value[i]));
+    free(value[i]);
+  }
+  if (st != FZ_OK)
+    return st;
+  if (H5Dread(f->state[slot], H5T_NATIVE_UCHAR, H5S_ALL, H5S_ALL, H5P_DEFAULT, state) < 0 ||
+      (uint64_t)m[M_IMAGE] != fnv1a(state, state_bytes))
+    return fz_error_set(err, FZ_EINPUT,
+                        "--resume: %s: checkpoint %lld is damaged (checksum); run without "
+                        "--resume",
+                        f->partial, m[M_SEQ]);
+  f->seq = m[M_SEQ];
+  meta->round = m[M_ROUND];
+  meta->next = m[M_NEXT];
+  meta->rows = m[M_ROWS];
+  meta->sessions = m[M_SESSIONS];
+  /* the table: the same columns, their rows as checkpointed, cut back to them */
+  f->ncols = ncols;
+  H5L_info_t li;
+  hid_t g = ncols && H5Lexists(f->file, "fragments", H5P_DEFAULT) > 0 &&
+                    H5Lget_info(f->file, "fragments", &li, H5P_DEFAULT) >= 0 &&
+                    li.type == H5L_TYPE_HARD
+                ? H5Gopen2(f->file, "fragments", H5P_DEFAULT)
+                : H5I_INVALID_HID;
+  if (ncols && g < 0)
+    return fz_error_set(err, FZ_EINPUT, "--resume: %s has no /fragments table", f->partial);
+  const hid_t dapl = table_dapl();
+  for (int c = 0; c < ncols && st == FZ_OK; c++) {
+    f->cols[c] = cols[c];
+    const hsize_t rows = (hsize_t)meta->rows;
+    /* a 1-D column of the type written, holding at least the rows the checkpoint covers (a
+     * shorter one would be extended with fill values, not the flights' rows) */
+    hsize_t have = 0;
+    hid_t sp = H5I_INVALID_HID;
+    const int ok =
+        (f->col_ds[c] = checked_column(
+             g, cols[c].name, cols[c].is_int ? H5T_STD_I32LE : H5T_IEEE_F64LE, dapl)) >= 0 &&
+        (sp = H5Dget_space(f->col_ds[c])) >= 0 && fz_zonefile_extent(sp, 1, (hsize_t)-1, &have) &&
+        have >= rows;
+    if (sp >= 0)
+      H5Sclose(sp);
+    uint64_t h = 0;
+    if (!ok)
+      st = fz_error_set(err, FZ_EINPUT,
+                        "--resume: %s: /fragments/%s is missing, damaged or shorter than the "
+                        "checkpoint's %lld rows",
+                        f->partial, cols[c].name, meta->rows);
+    else if (!rows_hash(f->col_ds[c], &cols[c], rows, &h) || h != (uint64_t)m[M_COLS + c])
+      st = fz_error_set(err, FZ_EINPUT,
+                        "--resume: %s: checkpoint %lld is damaged: the rows of /fragments/%s "
+                        "are not the ones it covers; run without --resume",
+                        f->partial, m[M_SEQ], cols[c].name);
+    else if (H5Dset_extent(f->col_ds[c], &rows) < 0)
+      st = fz_error_set(err, FZ_EINPUT, "--resume: %s: cannot cut /fragments/%s back", f->partial,
+                        cols[c].name);
+    f->col_hash[c] = h;
+  }
+  if (dapl != H5P_DEFAULT)
+    H5Pclose(dapl);
+  if (g >= 0)
+    H5Gclose(g);
+  f->rows = meta->rows;
+  if (st == FZ_OK)
+    st = flush(f, err);
+  if (st == FZ_OK)
+    *found = 1;
+  return st;
+}
+
 fz_status fz_h5s_resume(fz_h5s_file *f, const char *path, const char *resume_config,
                         const char *resume_settings, size_t state_bytes, const fz_h5s_col *cols,
                         int ncols, void *state, fz_h5s_meta *meta, int *found, fz_error *err) {
@@ -319,123 +513,11 @@ fz_status fz_h5s_resume(fz_h5s_file *f, const char *path, const char *resume_con
                         "--resume: cannot open %s for writing (damaged, or another run has it "
                         "open?); run without --resume to start afresh",
                         f->partial);
-  char *cfg = fz_zonefile_attr_string(f->file, "resume_config"),
-       *set = fz_zonefile_attr_string(f->file, "resume_settings");
-  char why[400];
-  st = FZ_OK;
-  if (!cfg || !set || H5Lexists(f->file, "checkpoint", H5P_DEFAULT) <= 0) {
-    st = fz_error_set(err, FZ_EINPUT,
-                      "--resume: %s is not a partial fragzone hazard file (no resume "
-                      "attributes or /checkpoint)",
-                      f->partial);
-  } else if (strcmp(set, resume_settings) != 0) {
-    st = fz_error_set(err, FZ_EINPUT,
-                      "--resume: %s was made with other settings: it has '%.150s', this run "
-                      "'%.150s'; give the same options, or run without --resume to start afresh",
-                      f->partial, set, resume_settings);
-  } else if (strcmp(cfg, resume_config) != 0) {
-    first_difference(resume_config, cfg, why, sizeof why);
-    st = fz_error_set(err, FZ_EINPUT,
-                      "--resume: %s was made with other settings (%s); resume with the same "
-                      "config and --set options, or run without --resume to start afresh",
-                      f->partial, why);
-  }
-  free(cfg);
-  free(set);
-  if (st != FZ_OK) {
+  st = resume_checked(f, resume_config, resume_settings, state_bytes, cols, ncols, state, meta,
+                      found, err);
+  if (st != FZ_OK || !*found)
     fz_h5s_close(f);
-    return st;
-  }
-  if ((f->state[0] = checked_dataset(f->file, "checkpoint/state0", H5T_STD_U8LE, state_bytes)) <
-          0 ||
-      (f->state[1] = checked_dataset(f->file, "checkpoint/state1", H5T_STD_U8LE, state_bytes)) <
-          0 ||
-      (f->marker = checked_dataset(f->file, "checkpoint/marker", H5T_STD_I64LE, MARKER_WORDS)) <
-          0) {
-    fz_h5s_close(f);
-    return fz_error_set(err, FZ_EINPUT,
-                        "--resume: %s: /checkpoint is incomplete or not of this fragzone build "
-                        "(state0 and state1 of %zu bytes, marker of %d 64-bit words); run "
-                        "without --resume",
-                        f->partial, state_bytes, MARKER_WORDS);
-  }
-  long long m[MARKER_WORDS];
-  if (H5Dread(f->marker, H5T_NATIVE_LLONG, H5S_ALL, H5S_ALL, H5P_DEFAULT, m) < 0) {
-    fz_h5s_close(f);
-    return fz_error_set(err, FZ_EINPUT, "--resume: %s: cannot read the checkpoint marker",
-                        f->partial);
-  }
-  if (m[1] == 0) { /* killed before the first checkpoint: nothing to keep */
-    fz_h5s_close(f);
-    return FZ_OK;
-  }
-  const int slot = (int)m[2];
-  if (m[0] != MARKER_MAGIC || (uint64_t)m[MARKER_N] != fnv1a(m, MARKER_N * sizeof m[0]) ||
-      (slot != 0 && slot != 1) || m[1] < 0 || m[5] < 0 || m[6] < 1) {
-    fz_h5s_close(f);
-    return fz_error_set(err, FZ_EINPUT,
-                        "--resume: %s: the checkpoint marker is damaged; run without --resume",
-                        f->partial);
-  }
-  if (H5Dread(f->state[slot], H5T_NATIVE_UCHAR, H5S_ALL, H5S_ALL, H5P_DEFAULT, state) < 0 ||
-      (uint64_t)m[7] != fnv1a(state, state_bytes)) {
-    fz_h5s_close(f);
-    return fz_error_set(err, FZ_EINPUT,
-                        "--resume: %s: checkpoint %lld is damaged (checksum); run without "
-                        "--resume",
-                        f->partial, m[1]);
-  }
-  f->seq = m[1];
-  meta->round = m[3];
-  meta->next = m[4];
-  meta->rows = m[5];
-  meta->sessions = m[6];
-  /* the table: the same columns, cut back to the checkpoint's rows */
-  f->ncols = ncols;
-  H5L_info_t li;
-  hid_t g = ncols && H5Lexists(f->file, "fragments", H5P_DEFAULT) > 0 &&
-                    H5Lget_info(f->file, "fragments", &li, H5P_DEFAULT) >= 0 &&
-                    li.type == H5L_TYPE_HARD
-                ? H5Gopen2(f->file, "fragments", H5P_DEFAULT)
-                : H5I_INVALID_HID;
-  if (ncols && g < 0) {
-    fz_h5s_close(f);
-    return fz_error_set(err, FZ_EINPUT, "--resume: %s has no /fragments table", f->partial);
-  }
-  const hid_t dapl = table_dapl();
-  for (int c = 0; c < ncols && st == FZ_OK; c++) {
-    f->cols[c] = cols[c];
-    const hsize_t rows = (hsize_t)meta->rows;
-    /* a 1-D column of the type written, holding at least the rows the checkpoint covers (a
-     * shorter one would be extended with fill values, not the flights' rows) */
-    hsize_t have = 0;
-    hid_t sp = H5I_INVALID_HID;
-    const int ok =
-        (f->col_ds[c] = checked_column(
-             g, cols[c].name, cols[c].is_int ? H5T_STD_I32LE : H5T_IEEE_F64LE, dapl)) >= 0 &&
-        (sp = H5Dget_space(f->col_ds[c])) >= 0 && fz_zonefile_extent(sp, 1, (hsize_t)-1, &have) &&
-        have >= rows && H5Dset_extent(f->col_ds[c], &rows) >= 0;
-    if (sp >= 0)
-      H5Sclose(sp);
-    if (!ok)
-      st = fz_error_set(err, FZ_EINPUT,
-                        "--resume: %s: /fragments/%s is missing, damaged or shorter than the "
-                        "checkpoint's %lld rows",
-                        f->partial, cols[c].name, meta->rows);
-  }
-  if (dapl != H5P_DEFAULT)
-    H5Pclose(dapl);
-  if (g >= 0)
-    H5Gclose(g);
-  f->rows = meta->rows;
-  if (st == FZ_OK)
-    st = flush(f, err);
-  if (st != FZ_OK) {
-    fz_h5s_close(f);
-    return st;
-  }
-  *found = 1;
-  return FZ_OK;
+  return st;
 }
 
 fz_status fz_h5s_append(fz_h5s_file *f, size_t n, const void *const *columns, fz_error *err) {
@@ -456,6 +538,7 @@ fz_status fz_h5s_append(fz_h5s_file *f, size_t n, const void *const *columns, fz
     if (!ok)
       return fz_error_set(err, FZ_EIO, "%s: cannot append to /fragments/%s (disk full?)",
                           f->partial, f->cols[c].name);
+    f->col_hash[c] = fnv1a_more(f->col_hash[c], columns[c], n * col_bytes(&f->cols[c]));
   }
   f->rows += (long long)n;
   return flush(f, err);
@@ -470,9 +553,20 @@ fz_status fz_h5s_checkpoint(fz_h5s_file *f, const void *state, fz_h5s_meta *meta
   fz_status st = flush(f, err);
   if (st != FZ_OK)
     return st;
-  long long m[MARKER_WORDS] = {MARKER_MAGIC, f->seq + 1, slot,           meta->round,
-                               meta->next,   meta->rows, meta->sessions, 0};
-  m[7] = (long long)fnv1a(state, f->state_bytes);
+  long long m[MARKER_WORDS] = {0};
+  m[M_MAGIC] = MARKER_MAGIC;
+  m[M_SEQ] = f->seq + 1;
+  m[M_SLOT] = slot;
+  m[M_ROUND] = meta->round;
+  m[M_NEXT] = meta->next;
+  m[M_ROWS] = meta->rows;
+  m[M_SESSIONS] = meta->sessions;
+  m[M_IMAGE] = (long long)fnv1a(state, f->state_bytes);
+  m[M_NCOLS] = f->ncols;
+  for (int i = 0; i < N_ATTRS; i++)
+    m[M_ATTRS + i] = (long long)f->attr_hash[i];
+  for (int c = 0; c < f->ncols; c++)
+    m[M_COLS + c] = (long long)f->col_hash[c];
   m[MARKER_N] = (long long)fnv1a(m, MARKER_N * sizeof m[0]);
   if (H5Dwrite(f->marker, H5T_NATIVE_LLONG, H5S_ALL, H5S_ALL, H5P_DEFAULT, m) < 0)
     return fz_error_set(err, FZ_EIO, "%s: cannot write /checkpoint/marker", f->partial);

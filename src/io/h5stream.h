@@ -11,7 +11,10 @@
  *   /checkpoint       state0, state1: two byte images of the run's state (the zone's
  *                     accumulator and the farm's stats), written alternately, and marker:
  *                     which image is the last complete one, with the position it stands
- *                     for, the /fragments rows it covers and checksums of both;
+ *                     for, the /fragments rows it covers, and checksums of everything a
+ *                     resume reads: the image, each /fragments column's rows, the root
+ *                     attributes (version, config, created, command, resume_*), and the
+ *                     marker's own words;
  *   /fragments        optional, one 1-D extendable chunked dataset per column, a chunk of
  *                     rows appended after every block (never held whole in memory).
  *
@@ -39,6 +42,7 @@
 
 #include <hdf5.h>
 #include <stddef.h>
+#include <stdint.h>
 
 /** A column of the streamed table. */
 typedef struct {
@@ -47,6 +51,7 @@ typedef struct {
 } fz_h5s_col;
 
 #define FZ_H5S_MAX_COLS 32
+#define FZ_H5S_ATTRS 8 /**< root attributes the checkpoint covers, at most */
 
 /** Where the run stood at a checkpoint. */
 typedef struct {
@@ -69,6 +74,8 @@ typedef struct {
   fz_h5s_col cols[FZ_H5S_MAX_COLS];
   hid_t col_ds[FZ_H5S_MAX_COLS];
   long long rows;
+  uint64_t col_hash[FZ_H5S_MAX_COLS]; /**< checksum of each column's rows so far */
+  uint64_t attr_hash[FZ_H5S_ATTRS];   /**< checksum of each covered root attribute */
 } fz_h5s_file;
 
 /** "<path>.partial" into out (size n). */

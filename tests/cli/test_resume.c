@@ -111,8 +111,10 @@ static void marker(const char *path, long long *seq, long long *next) {
   hid_t f = H5Fopen(path, H5F_ACC_RDONLY, H5P_DEFAULT);
   if (f < 0)
     return;
-  long long m[9];
-  if (H5LTread_dataset_long(f, "/checkpoint/marker", (long *)m) >= 0) {
+  long long m[128]; /* words 1 and 4: sequence and next fragment (h5stream.c) */
+  hsize_t n = 0;
+  if (H5LTget_dataset_info(f, "/checkpoint/marker", &n, NULL, NULL) >= 0 && n <= 128 &&
+      H5LTread_dataset_long(f, "/checkpoint/marker", (long *)m) >= 0) {
     *seq = m[1];
     *next = m[4];
   }
@@ -359,7 +361,7 @@ Test(resume, resume_settings_of_several_strings_are_refused) {
   H5Sclose(sp);
   H5Tclose(t);
   H5Fclose(f);
-  expect_resume_refused(c, "rs.h5", "not a partial fragzone hazard file");
+  expect_resume_refused(c, "rs.h5", "resume_settings");
 }
 
 /* ------------------------------------------------------------------ */
@@ -427,4 +429,67 @@ Test(resume, a_failed_final_write_keeps_the_partial_file_resumable) {
   const char *ref[] = {"hazard", c, "-o", "ffref.h5", "--fragments", "--samples", "100", NULL};
   cr_assert_eq(run(ref, NULL, NULL), 0);
   fzt_expect_same_h5(tmp("ffref.h5"), tmp("ff.h5"));
+}
+
+/* ------------------------------------------------------------------ */
+/* What the checkpoint covers                                          */
+/* ------------------------------------------------------------------ */
+
+Test(resume, a_flipped_byte_in_a_fragments_row_is_found) {
+  /* raw data carries no HDF5 checksum: the marker's checksum of each column's rows finds it */
+  const char *c = cfg("fr.cfg", "");
+  const char *p = killed_partial(c, "fr.h5");
+  hid_t f = H5Fopen(p, H5F_ACC_RDONLY, H5P_DEFAULT);
+  cr_assert(f >= 0);
+  hid_t ds = H5Dopen2(f, "/fragments/mass", H5P_DEFAULT);
+  hsize_t off[1] = {0}, size = 0;
+  haddr_t addr = HADDR_UNDEF;
+  unsigned mask = 0;
+  cr_assert(ds >= 0);
+  hid_t sp = H5Dget_space(ds);
+  cr_assert(H5Dget_chunk_info(ds, sp, 0, off, &mask, &addr, &size) >= 0 && size >= 16);
+  H5Sclose(sp);
+  H5Dclose(ds);
+  H5Fclose(f);
+  int fd = open(p, O_RDWR);
+  cr_assert(fd >= 0);
+  unsigned char b;
+  const off_t at = (off_t)addr + 8 + 3; /* row 1, a byte of its mantissa */
+  cr_assert(pread(fd, &b, 1, at) == 1);
+  b ^= 0x10;
+  cr_assert(pwrite(fd, &b, 1, at) == 1);
+  close(fd);
+  expect_resume_refused(c, "fr.h5", "the rows of /fragments/mass");
+}
+
+/* Rewrite root attribute name of the partial file with value (a valid HDF5 change the file's
+ * own checksums cannot tell from the original). */
+static void rewrite_attr(const char *p, const char *name, const char *value) {
+  hid_t f = H5Fopen(p, H5F_ACC_RDWR, H5P_DEFAULT);
+  cr_assert(f >= 0);
+  cr_assert(H5Adelete(f, name) >= 0);
+  cr_assert(H5LTset_attribute_string(f, "/", name, value) >= 0);
+  H5Fclose(f);
+}
+
+Test(resume, a_changed_config_attribute_is_found) {
+  /* the config attribute is copied into the complete file: a changed one would be passed on */
+  const char *c = cfg("ca.cfg", "");
+  const char *p = killed_partial(c, "ca.h5");
+  hid_t f = H5Fopen(p, H5F_ACC_RDONLY, H5P_DEFAULT);
+  cr_assert(f >= 0);
+  char text[8192] = "";
+  cr_assert(H5LTget_attribute_string(f, "/", "config", text) >= 0);
+  H5Fclose(f);
+  char *seed = strstr(text, "seed = 3");
+  cr_assert_not_null(seed, "%s", text);
+  seed[7] = '4';
+  rewrite_attr(p, "config", text);
+  expect_resume_refused(c, "ca.h5", "the attribute config");
+}
+
+Test(resume, a_changed_fragzone_version_is_found) {
+  const char *c = cfg("cv.cfg", "");
+  rewrite_attr(killed_partial(c, "cv.h5"), "fragzone_version", "9.9.9");
+  expect_resume_refused(c, "cv.h5", "the attribute fragzone_version");
 }
