@@ -420,14 +420,22 @@ static fz_status open_output(const hazard_args *a, const fz_config *cfg, const c
   fz_status st = resume_config_text(cfg, &rcfg, err);
   if (st != FZ_OK)
     return st;
+  /* the files read besides the config, whose contents a resume must find unchanged */
+  const char *inc = fz_config_inputs(cfg), *tables = sc->inputs ? sc->inputs : "";
+  char *inputs = malloc(strlen(inc) + strlen(tables) + 1);
+  if (!inputs) {
+    free(rcfg);
+    return fz_error_set(err, FZ_ENOMEM, "out of memory");
+  }
+  strcat(strcpy(inputs, inc), tables);
   const int ncols = r->keep ? FZ_FRAG_COLS : 0;
   *from = NULL;
   r->sessions = 1;
   if (a->resume) {
     int found = 0;
     fz_h5s_meta m;
-    st = fz_h5s_resume(h5, a->h5, rcfg, settings, r->state_bytes, fz_frag_cols, ncols, r->state, &m,
-                       &found, err);
+    st = fz_h5s_resume(h5, a->h5, rcfg, settings, inputs, r->state_bytes, fz_frag_cols, ncols,
+                       r->state, &m, &found, err);
     if (st == FZ_OK && found) {
       fz_error lerr;
       if (fz_zone_state_load(r->zone, r->state, r->zone_bytes, &lerr) != FZ_OK) {
@@ -450,12 +458,14 @@ static fz_status open_output(const hazard_args *a, const fz_config *cfg, const c
     }
     if (st != FZ_OK || found) {
       free(rcfg);
+      free(inputs);
       return st;
     }
   }
-  st = fz_h5s_create(h5, a->h5, fz_config_text(cfg), command, rcfg, settings, r->state_bytes,
-                     fz_frag_cols, ncols, err);
+  st = fz_h5s_create(h5, a->h5, fz_config_text(cfg), command, rcfg, settings, inputs,
+                     r->state_bytes, fz_frag_cols, ncols, err);
   free(rcfg);
+  free(inputs);
   return st;
 }
 

@@ -21,6 +21,8 @@ void fz_scenario_free(fz_scenario *sc) {
     free(sc->counts[k]);
     sc->edges[k] = sc->counts[k] = NULL;
   }
+  free(sc->inputs);
+  sc->inputs = NULL;
 }
 
 /* "where: message" at the first given key of keys (or the last entry, a group). */
@@ -166,7 +168,8 @@ static fz_status build_segment(const fz_config *c, fz_scenario *sc, int k, fz_er
     char file[4096];
     fz_error lerr;
     fz_config_resolve_file(c, p, table, file, sizeof file);
-    fz_status st = fz_mass_table_read(file, &sc->edges[k], &sc->counts[k], &g->mass_bins, &lerr);
+    fz_status st = fz_mass_table_read(file, &sc->edges[k], &sc->counts[k], &g->mass_bins, p,
+                                      &sc->inputs, &lerr);
     if (st != FZ_OK) {
       snprintf(msg, sizeof msg, "%s: %.400s", p, lerr.msg);
       const char *keys[] = {p, NULL};

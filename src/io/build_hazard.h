@@ -21,6 +21,7 @@ typedef struct {
   fz_farm_opts farm;
   uint64_t seed;
   int fragments_table;
+  char *inputs; /* the mass tables read (infile.h, fz_infile_note lines; malloc'd), or NULL */
 } fz_scenario;
 
 /** Build sc from c (zeroing it first); FZ_EINPUT names the file, line and key. Free with

@@ -267,6 +267,15 @@ static int include_name(const char *line, size_t len, char *buf, size_t size, co
   return 1;
 }
 
+/* The included file files[index] in the inputs a resume compares, keyed by its place in the
+ * config ("@include 1" is the first read), not by a path that depends on the working
+ * directory. */
+static fz_status note_include(fz_config *c, int index, const char *text, size_t n) {
+  char key[32];
+  snprintf(key, sizeof key, "@include %d", index);
+  return fz_infile_note(&c->inputs, key, "included file", c->files[index], text, n);
+}
+
 /* Expand text (the contents of files[file]) into out, following its includes. */
 static fz_status expand(fz_config *c, FILE *out, const char *text, int file, int depth,
                         fz_error *err) {
@@ -312,7 +321,7 @@ static fz_status expand(fz_config *c, FILE *out, const char *text, int file, int
       int index = 0;
       if ((st = fz_infile_read(full, "config file", FZ_INFILE_MAX, &inner, &n, &ierr)) != FZ_OK)
         fz_error_set(err, st, "%s:%d: @include \"%s\": %s", where, lineno, name, ierr.msg);
-      else if (add_file(c, full, &index) != FZ_OK)
+      else if (add_file(c, full, &index) != FZ_OK || note_include(c, index, inner, n) != FZ_OK)
         st = fz_error_set(err, FZ_ENOMEM, "out of memory reading %s", full);
       else if ((st = expand(c, out, inner, index, depth + 1, err)) == FZ_OK) {
         /* libconfig reads on after the closing quote: keep the rest of the line */
@@ -690,6 +699,7 @@ void fz_config_free(fz_config *c) {
   free(c->dir);
   free(c->text);
   free(c->source);
+  free(c->inputs);
   for (int i = 0; i < c->n_files; i++)
     free(c->files[i]);
   free(c->files);
@@ -702,6 +712,9 @@ const char *fz_config_path(const fz_config *c) {
 }
 const char *fz_config_text(const fz_config *c) {
   return c->text;
+}
+const char *fz_config_inputs(const fz_config *c) {
+  return c->inputs ? c->inputs : "";
 }
 int fz_config_has(const fz_config *c, const char *path) {
   return config_lookup(&c->lc, path) != NULL;

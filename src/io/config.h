@@ -145,6 +145,9 @@ void fz_config_free(fz_config *cfg);
 const char *fz_config_path(const fz_config *cfg);
 /** The full config text after @include and overrides (libconfig syntax); owned by cfg. */
 const char *fz_config_text(const fz_config *cfg);
+/** The files the config @included, one line each (infile.h, fz_infile_note): what a resume
+ *  compares beside the settings, since an include's contents were read once. "" if none. */
+const char *fz_config_inputs(const fz_config *cfg);
 /** "file:line" of a setting, or the override's origin if it was set by one ("" if unknown). */
 void fz_config_where(const fz_config *cfg, const char *path, char *buf, size_t size);
 /** Whether the key was given (in the file or by an override). */

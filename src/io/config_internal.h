@@ -38,6 +38,7 @@ struct fz_config {
   line_origin *lines; /* lines[i]: the origin of line i + 1 of the expanded text */
   int n_lines, cap_lines;
   char *source; /* the expanded text as written (for numbers quoted as written) */
+  char *inputs; /* the @included files read (fz_infile_note lines), or NULL */
   const fz_cfg_key *schemas[MAX_SCHEMAS];
   int n_schemas;
   origin_entry *origins;

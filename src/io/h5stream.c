@@ -5,6 +5,7 @@
 #include "h5stream.h"
 #include "infile.h"
 #include "crashpoint.h"
+#include "fnv.h"
 #include "h5out.h"
 #include "zonefile.h"
 
@@ -25,7 +26,8 @@
 /* The root attributes a resume reads (compares, or copies into the complete file): each is
  * covered by the marker, in this order. */
 static const char *const covered_attrs[] = {"fragzone_version", "config",        "created",
-                                            "command",          "resume_config", "resume_settings"};
+                                            "command",          "resume_config", "resume_settings",
+                                            "resume_inputs"};
 #define N_ATTRS ((int)(sizeof covered_attrs / sizeof covered_attrs[0]))
 
 /* The marker's words: where the run stands, and a checksum of everything a resume reads:
@@ -46,23 +48,6 @@ enum {
   MARKER_N = M_COLS + FZ_H5S_MAX_COLS
 };
 #define MARKER_WORDS (MARKER_N + 1)
-
-#define FNV_BASIS 1469598103934665603ULL
-
-/* FNV-1a, 64 bits, continued from h: cheap, and enough to tell a torn or damaged image, row
- * or attribute from the one written (not meant against a forgery). */
-static uint64_t fnv1a_more(uint64_t h, const void *p, size_t n) {
-  const unsigned char *b = p;
-  for (size_t i = 0; i < n; i++) {
-    h ^= b[i];
-    h *= 1099511628211ULL;
-  }
-  return h;
-}
-
-static uint64_t fnv1a(const void *p, size_t n) {
-  return fnv1a_more(FNV_BASIS, p, n);
-}
 
 static size_t col_bytes(const fz_h5s_col *c) {
   return c->is_int ? sizeof(int) : sizeof(double);
@@ -161,7 +146,7 @@ static fz_status create_table(fz_h5s_file *f, const fz_h5s_col *cols, int ncols,
                         FZ_H5S_MAX_COLS);
   f->ncols = ncols;
   for (int c = 0; c < FZ_H5S_MAX_COLS; c++)
-    f->col_hash[c] = FNV_BASIS;
+    f->col_hash[c] = FZ_FNV_BASIS;
   if (ncols == 0)
     return FZ_OK;
   hid_t g = H5Gcreate2(f->file, "fragments", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
@@ -199,7 +184,8 @@ static fz_status flush(fz_h5s_file *f, fz_error *err) {
 
 fz_status fz_h5s_create(fz_h5s_file *f, const char *path, const char *config_text,
                         const char *command, const char *resume_config, const char *resume_settings,
-                        size_t state_bytes, const fz_h5s_col *cols, int ncols, fz_error *err) {
+                        const char *resume_inputs, size_t state_bytes, const fz_h5s_col *cols,
+                        int ncols, fz_error *err) {
   fz_h5_init(); /* HDF5 1.10 crashes at exit after a failed close: see h5out.h */
   H5Eset_auto2(H5E_DEFAULT, NULL, NULL);
   /* a file-size limit must make a write fail with a message, not kill the run */
@@ -224,12 +210,12 @@ fz_status fz_h5s_create(fz_h5s_file *f, const char *path, const char *config_tex
       strftime(created, sizeof created, "%Y-%m-%dT%H:%M:%SZ", &tm);
   }
   hid_t g = H5I_INVALID_HID;
-  const char *values[N_ATTRS] = {FZ_VERSION, config_text,   created,
-                                 command,    resume_config, resume_settings};
+  const char *values[N_ATTRS] = {FZ_VERSION,    config_text,     created,      command,
+                                 resume_config, resume_settings, resume_inputs};
   for (int i = 0; i < N_ATTRS; i++) {
     if ((st = attr_str(f->file, covered_attrs[i], values[i], f->partial, err)) != FZ_OK)
       goto fail;
-    f->attr_hash[i] = fnv1a(values[i], strlen(values[i]));
+    f->attr_hash[i] = fz_fnv1a(values[i], strlen(values[i]));
   }
   if ((g = H5Gcreate2(f->file, "checkpoint", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT)) < 0 ||
       (f->state[0] = fixed_dataset(g, "state0", H5T_NATIVE_UCHAR, state_bytes)) < 0 ||
@@ -332,7 +318,7 @@ static int rows_hash(hid_t ds, const fz_h5s_col *col, hsize_t rows, uint64_t *h)
   double *buf = malloc(CHUNK * sizeof(double));
   hid_t fs = H5Dget_space(ds);
   int ok = buf && fs >= 0;
-  *h = FNV_BASIS;
+  *h = FZ_FNV_BASIS;
   for (hsize_t at = 0; ok && at < rows; at += CHUNK) {
     const hsize_t n = rows - at < CHUNK ? rows - at : CHUNK;
     hid_t ms = H5Screate_simple(1, &n, NULL);
@@ -342,7 +328,7 @@ static int rows_hash(hid_t ds, const fz_h5s_col *col, hsize_t rows, uint64_t *h)
     if (ms >= 0)
       H5Sclose(ms);
     if (ok)
-      *h = fnv1a_more(*h, buf, (size_t)n * col_bytes(col));
+      *h = fz_fnv1a_more(*h, buf, (size_t)n * col_bytes(col));
   }
   if (fs >= 0)
     H5Sclose(fs);
@@ -353,10 +339,50 @@ static int rows_hash(hid_t ds, const fz_h5s_col *col, hsize_t rows, uint64_t *h)
 /* fz_h5s_resume once the partial file is open: the marker first, then everything it covers
  * (a damaged piece is named as such, before any comparison would call it "other"), the
  * settings, the image and the table. */
+/* An input of the partial file's list (lines "key\tbytes\tdigest\twhat path", infile.h) that
+ * this run read otherwise, or not at all: "the mass table t.csv has changed ..." into buf;
+ * 0 when every one is the same. Inputs are matched by key, so a resume from another working
+ * directory finds its files. */
+static int changed_input(const char *then, const char *now, char *buf, size_t size) {
+  for (const char *l = then; *l;) {
+    const char *nl = strchr(l, '\n');
+    const size_t len = nl ? (size_t)(nl - l) : strlen(l);
+    char key[128] = "", name[4200] = "", line[4400];
+    size_t bytes = 0;
+    unsigned long long digest = 0;
+    snprintf(line, sizeof line, "%.*s", (int)len, l);
+    if (sscanf(line, "%127[^\t]\t%zu\t%llx\t%4199[^\n]", key, &bytes, &digest, name) == 4) {
+      const size_t kl = strlen(key);
+      const char *same = NULL;
+      for (const char *m = now; *m && !same;) {
+        if (strncmp(m, key, kl) == 0 && m[kl] == '\t')
+          same = m;
+        const char *mnl = strchr(m, '\n');
+        m = mnl ? mnl + 1 : m + strlen(m);
+      }
+      size_t nbytes = 0;
+      unsigned long long ndigest = 0;
+      if (!same) {
+        snprintf(buf, size, "the %s (%s) is not read by this run", name, key);
+        return 1;
+      }
+      if (sscanf(same + kl, "\t%zu\t%llx", &nbytes, &ndigest) != 2 || nbytes != bytes ||
+          ndigest != digest) {
+        snprintf(buf, size,
+                 "the %s (%s) has changed since the run began (%zu bytes then, %zu now%s)", name,
+                 key, bytes, nbytes, nbytes == bytes ? ", other contents" : "");
+        return 1;
+      }
+    }
+    l += len + (nl ? 1 : 0);
+  }
+  return 0;
+}
+
 static fz_status resume_checked(fz_h5s_file *f, const char *resume_config,
-                                const char *resume_settings, size_t state_bytes,
-                                const fz_h5s_col *cols, int ncols, void *state, fz_h5s_meta *meta,
-                                int *found, fz_error *err) {
+                                const char *resume_settings, const char *resume_inputs,
+                                size_t state_bytes, const fz_h5s_col *cols, int ncols, void *state,
+                                fz_h5s_meta *meta, int *found, fz_error *err) {
   if (H5Lexists(f->file, "checkpoint", H5P_DEFAULT) <= 0)
     return fz_error_set(err, FZ_EINPUT,
                         "--resume: %s is not a partial fragzone hazard file (no /checkpoint)",
@@ -383,7 +409,7 @@ static fz_status resume_checked(fz_h5s_file *f, const char *resume_config,
                         "--resume: %s was made by an older fragzone (its checkpoint does not "
                         "cover its /fragments rows and attributes); run without --resume",
                         f->partial);
-  if (m[M_MAGIC] != MARKER_MAGIC || (uint64_t)m[MARKER_N] != fnv1a(m, MARKER_N * sizeof m[0]) ||
+  if (m[M_MAGIC] != MARKER_MAGIC || (uint64_t)m[MARKER_N] != fz_fnv1a(m, MARKER_N * sizeof m[0]) ||
       (slot != 0 && slot != 1) || m[M_SEQ] < 0 || m[M_ROWS] < 0 || m[M_SESSIONS] < 1 ||
       m[M_NCOLS] != ncols)
     return fz_error_set(err, FZ_EINPUT,
@@ -394,13 +420,13 @@ static fz_status resume_checked(fz_h5s_file *f, const char *resume_config,
   fz_status st = FZ_OK;
   for (int i = 0; i < N_ATTRS && st == FZ_OK; i++)
     if (!(value[i] = fz_zonefile_attr_string(f->file, covered_attrs[i])) ||
-        fnv1a(value[i], strlen(value[i])) != (uint64_t)m[M_ATTRS + i])
+        fz_fnv1a(value[i], strlen(value[i])) != (uint64_t)m[M_ATTRS + i])
       st = fz_error_set(err, FZ_EINPUT,
                         "--resume: %s: checkpoint %lld is damaged: the attribute %s is not the "
                         "one it covers; run without --resume",
                         f->partial, m[M_SEQ], covered_attrs[i]);
-  const char *set = value[N_ATTRS - 1], *cfg = value[N_ATTRS - 2];
-  char why[400];
+  const char *inp = value[N_ATTRS - 1], *set = value[N_ATTRS - 2], *cfg = value[N_ATTRS - 3];
+  char why[4400];
   if (st == FZ_OK && strcmp(set, resume_settings) != 0) {
     st = fz_error_set(err, FZ_EINPUT,
                       "--resume: %s was made with other settings: it has '%.150s', this run "
@@ -412,16 +438,23 @@ static fz_status resume_checked(fz_h5s_file *f, const char *resume_config,
                       "--resume: %s was made with other settings (%s); resume with the same "
                       "config and --set options, or run without --resume to start afresh",
                       f->partial, why);
+  } else if (st == FZ_OK && (changed_input(inp, resume_inputs, why, sizeof why) ||
+                             changed_input(resume_inputs, inp, why, sizeof why))) {
+    /* the other way round: a file this run reads that the partial file's did not */
+    st = fz_error_set(err, FZ_EINPUT,
+                      "--resume: %s: %s; its flights and this run's would mix two inputs: restore "
+                      "it, or run without --resume to start afresh",
+                      f->partial, why);
   }
   for (int i = 0; i < N_ATTRS; i++) {
     if (value[i])
-      f->attr_hash[i] = fnv1a(value[i], strlen(value[i]));
+      f->attr_hash[i] = fz_fnv1a(value[i], strlen(value[i]));
     free(value[i]);
   }
   if (st != FZ_OK)
     return st;
   if (H5Dread(f->state[slot], H5T_NATIVE_UCHAR, H5S_ALL, H5S_ALL, H5P_DEFAULT, state) < 0 ||
-      (uint64_t)m[M_IMAGE] != fnv1a(state, state_bytes))
+      (uint64_t)m[M_IMAGE] != fz_fnv1a(state, state_bytes))
     return fz_error_set(err, FZ_EINPUT,
                         "--resume: %s: checkpoint %lld is damaged (checksum); run without "
                         "--resume",
@@ -485,8 +518,9 @@ static fz_status resume_checked(fz_h5s_file *f, const char *resume_config,
 }
 
 fz_status fz_h5s_resume(fz_h5s_file *f, const char *path, const char *resume_config,
-                        const char *resume_settings, size_t state_bytes, const fz_h5s_col *cols,
-                        int ncols, void *state, fz_h5s_meta *meta, int *found, fz_error *err) {
+                        const char *resume_settings, const char *resume_inputs, size_t state_bytes,
+                        const fz_h5s_col *cols, int ncols, void *state, fz_h5s_meta *meta,
+                        int *found, fz_error *err) {
   fz_h5_init();           /* HDF5 1.10 crashes at exit after a failed close: see h5out.h */
   fz_zonefile_distrust(); /* the partial file is read back: untrusted like any input */
   signal(SIGXFSZ, SIG_IGN);
@@ -513,8 +547,8 @@ fz_status fz_h5s_resume(fz_h5s_file *f, const char *path, const char *resume_con
                         "--resume: cannot open %s for writing (damaged, or another run has it "
                         "open?); run without --resume to start afresh",
                         f->partial);
-  st = resume_checked(f, resume_config, resume_settings, state_bytes, cols, ncols, state, meta,
-                      found, err);
+  st = resume_checked(f, resume_config, resume_settings, resume_inputs, state_bytes, cols, ncols,
+                      state, meta, found, err);
   if (st != FZ_OK || !*found)
     fz_h5s_close(f);
   return st;
@@ -538,7 +572,7 @@ fz_status fz_h5s_append(fz_h5s_file *f, size_t n, const void *const *columns, fz
     if (!ok)
       return fz_error_set(err, FZ_EIO, "%s: cannot append to /fragments/%s (disk full?)",
                           f->partial, f->cols[c].name);
-    f->col_hash[c] = fnv1a_more(f->col_hash[c], columns[c], n * col_bytes(&f->cols[c]));
+    f->col_hash[c] = fz_fnv1a_more(f->col_hash[c], columns[c], n * col_bytes(&f->cols[c]));
   }
   f->rows += (long long)n;
   return flush(f, err);
@@ -561,13 +595,13 @@ fz_status fz_h5s_checkpoint(fz_h5s_file *f, const void *state, fz_h5s_meta *meta
   m[M_NEXT] = meta->next;
   m[M_ROWS] = meta->rows;
   m[M_SESSIONS] = meta->sessions;
-  m[M_IMAGE] = (long long)fnv1a(state, f->state_bytes);
+  m[M_IMAGE] = (long long)fz_fnv1a(state, f->state_bytes);
   m[M_NCOLS] = f->ncols;
   for (int i = 0; i < N_ATTRS; i++)
     m[M_ATTRS + i] = (long long)f->attr_hash[i];
   for (int c = 0; c < f->ncols; c++)
     m[M_COLS + c] = (long long)f->col_hash[c];
-  m[MARKER_N] = (long long)fnv1a(m, MARKER_N * sizeof m[0]);
+  m[MARKER_N] = (long long)fz_fnv1a(m, MARKER_N * sizeof m[0]);
   if (H5Dwrite(f->marker, H5T_NATIVE_LLONG, H5S_ALL, H5S_ALL, H5P_DEFAULT, m) < 0)
     return fz_error_set(err, FZ_EIO, "%s: cannot write /checkpoint/marker", f->partial);
   if ((st = flush(f, err)) != FZ_OK)

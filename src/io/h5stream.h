@@ -6,8 +6,10 @@
  *   /                 fragzone_version, config, created, command (as every fragzone file),
  *                     resume_config (the settings that decide the results, one key a
  *                     line with its value as given or by default: fz_config_resolved, all
- *                     but the thread count) and resume_settings (seed, samples, rounds, ...
- *                     and the version, as text), which --resume compares with its own;
+ *                     but the thread count), resume_settings (seed, samples, rounds, ...
+ *                     and the version, as text) and resume_inputs (each file the run read
+ *                     besides the config, its @includes and mass tables, with its size and
+ *                     FNV-1a digest: infile.h), which --resume compares with its own;
  *   /checkpoint       state0, state1: two byte images of the run's state (the zone's
  *                     accumulator and the farm's stats), written alternately, and marker:
  *                     which image is the last complete one, with the position it stands
@@ -85,16 +87,19 @@ void fz_h5s_partial_name(const char *path, char *out, size_t n);
  *  checkpoint datasets of state_bytes each and, with ncols > 0, the /fragments table. */
 fz_status fz_h5s_create(fz_h5s_file *f, const char *path, const char *config_text,
                         const char *command, const char *resume_config, const char *resume_settings,
-                        size_t state_bytes, const fz_h5s_col *cols, int ncols, fz_error *err);
+                        const char *resume_inputs, size_t state_bytes, const fz_h5s_col *cols,
+                        int ncols, fz_error *err);
 
 /** Open path's partial file to resume it: *found = 0 (and FZ_OK) if there is none or it
  *  holds no checkpoint yet (the caller starts afresh). Otherwise the file must be of the
- *  same resume_config and resume_settings (FZ_EINPUT explaining what differs) and state
+ *  same resume_config, resume_settings and resume_inputs (FZ_EINPUT explaining what
+ *  differs, naming a changed input file) and state
  *  size; the last complete checkpoint is read into state (state_bytes) and meta, and the
  *  table cut back to the rows it covers. */
 fz_status fz_h5s_resume(fz_h5s_file *f, const char *path, const char *resume_config,
-                        const char *resume_settings, size_t state_bytes, const fz_h5s_col *cols,
-                        int ncols, void *state, fz_h5s_meta *meta, int *found, fz_error *err);
+                        const char *resume_settings, const char *resume_inputs, size_t state_bytes,
+                        const fz_h5s_col *cols, int ncols, void *state, fz_h5s_meta *meta,
+                        int *found, fz_error *err);
 
 /** Append n rows to the table: columns[c] points at n doubles or ints; flushed. */
 fz_status fz_h5s_append(fz_h5s_file *f, size_t n, const void *const *columns, fz_error *err);

@@ -1,8 +1,10 @@
 /* infile.c -- see infile.h. */
 #include "infile.h"
+#include "fnv.h"
 
 #include <errno.h>
 #include <fcntl.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include <sys/stat.h>
@@ -99,5 +101,20 @@ fz_status fz_infile_check_regular(const char *path, const char *what, fz_error *
     return fz_error_set(err, FZ_EINPUT, "%s: cannot read the %s: %s", path, what, strerror(errno));
   if (!S_ISREG(sb.st_mode))
     return fz_error_set(err, FZ_EINPUT, "%s: is %s, not a %s", path, kind(sb.st_mode), what);
+  return FZ_OK;
+}
+
+fz_status fz_infile_note(char **list, const char *key, const char *what, const char *path,
+                         const char *text, size_t n) {
+  const size_t old = *list ? strlen(*list) : 0,
+               add = strlen(key) + strlen(what) + strlen(path) + 64;
+  char *grown = realloc(*list, old + add);
+  if (!grown)
+    return FZ_ENOMEM;
+  if (!*list)
+    grown[0] = '\0';
+  *list = grown;
+  snprintf(grown + old, add, "%s\t%zu\t%016llx\t%s %s\n", key, n,
+           (unsigned long long)fz_fnv1a(text, n), what, path);
   return FZ_OK;
 }

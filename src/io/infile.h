@@ -29,6 +29,13 @@ const char *fz_infile_label(const char *path);
 fz_status fz_infile_read(const char *path, const char *what, size_t max, char **text, size_t *len,
                          fz_error *err);
 
+/** Append the line "key<TAB>bytes<TAB>digest<TAB>what path" for the n bytes of text read
+ *  from path to *list (malloc'd, grown; NULL to start): the inputs a resume must find
+ *  unchanged. key names the input whatever the working directory ("segments.[0].mass_table",
+ *  "@include 1"); the digest is FNV-1a (fnv.h). FZ_ENOMEM on failure. */
+fz_status fz_infile_note(char **list, const char *key, const char *what, const char *path,
+                         const char *text, size_t n);
+
 /** path must exist and be a regular file (HDF5 needs one it can seek; opening a FIFO would
  *  block): FZ_EINPUT naming it and what it is otherwise. */
 fz_status fz_infile_check_regular(const char *path, const char *what, fz_error *err);

@@ -103,14 +103,18 @@ fz_status fz_cd_table_read(const char *path, fz_cd_table *t, fz_error *err) {
  * kg in the library.
  */
 fz_status fz_mass_table_read(const char *path, double **edges, double **counts, int *bins,
-                             fz_error *err) {
+                             const char *key, char **inputs, fz_error *err) {
   *edges = *counts = NULL;
   *bins = 0;
   char *text = NULL, *cursor, *line;
   size_t size = 0;
   fz_status st = fz_infile_read(path, "mass table", FZ_INFILE_MAX, &text, &size, err);
-  if (st != FZ_OK)
+  if (st == FZ_OK && inputs && fz_infile_note(inputs, key, "mass table", path, text, size) != FZ_OK)
+    st = fz_error_set(err, FZ_ENOMEM, "out of memory reading %s", path);
+  if (st != FZ_OK) {
+    free(text);
     return st;
+  }
   int lineno = 0, header = 0, cap = 0, n = 0;
   double *e = NULL, *cn = NULL;
   cursor = text;

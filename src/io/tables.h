@@ -17,9 +17,10 @@ fz_status fz_cd_table_read(const char *path, fz_cd_table *t, fz_error *err);
  * Read a fragment-mass table: CSV rows "m_lo_g,m_hi_g,count" of contiguous bins
  * (grams in the file), '#' comments and blank lines ignored, the first other line a
  * header. *edges (bins + 1, kg) and *counts (bins) are malloc'd. FZ_EINPUT with
- * "file:line: ..." on a bad file.
+ * "file:line: ..." on a bad file. inputs (or NULL) gets the file's line, named key
+ * (infile.h, fz_infile_note), for a resume to compare.
  */
 fz_status fz_mass_table_read(const char *path, double **edges, double **counts, int *bins,
-                             fz_error *err);
+                             const char *key, char **inputs, fz_error *err);
 
 #endif

@@ -493,3 +493,47 @@ Test(resume, a_changed_fragzone_version_is_found) {
   rewrite_attr(killed_partial(c, "cv.h5"), "fragzone_version", "9.9.9");
   expect_resume_refused(c, "cv.h5", "the attribute fragzone_version");
 }
+
+/* ------------------------------------------------------------------ */
+/* Input files that change between sessions                            */
+/* ------------------------------------------------------------------ */
+
+Test(resume, a_mass_table_edited_between_sessions_is_refused_naming_it) {
+  /* the table's rows of both versions were mixed in one file, "resumed (2 sessions)" */
+  write_file(tmp("table.csv"), "m_lo_g,m_hi_g,count\n0.5,1.0,310\n1.0,4.0,120\n");
+  const char *c = cfg("mt.cfg", "");
+  const char *args[] = {"hazard",    c,    "-o",    "mt.h5",
+                        "--samples", "40", "--set", "segments.[0].mass_table=\"table.csv\"",
+                        NULL};
+  run_killed_at("checkpoint:2", args);
+  write_file(tmp("table.csv"), "m_lo_g,m_hi_g,count\n0.5,1.0,310\n1.0,4.0,121\n");
+  const char *res[] = {"hazard",    c,    "-o",    "mt.h5",
+                       "--samples", "40", "--set", "segments.[0].mass_table=\"table.csv\"",
+                       "--resume",  NULL};
+  char *e = NULL;
+  cr_expect_eq(run(res, &e, NULL), 2, "%s", e);
+  cr_expect(strstr(e, "mass table table.csv (segments.[0].mass_table) has changed") != NULL, "%s",
+            e);
+  free(e);
+  cr_expect(access(tmp("mt.h5"), F_OK) != 0, "a refused resume wrote the output");
+  cr_expect(access(tmp("mt.h5.partial"), F_OK) == 0, "a refused resume keeps the partial file");
+}
+
+Test(resume, an_include_edited_between_sessions_is_refused_naming_it) {
+  /* a comment only: the settings in effect are the same, the file read is not */
+  write_file(tmp("zone.inc"), "zone = { half_extent = 60.0; cell = 2.0; dr = 2.0; n_r = 40; "
+                              "groups = 4; };\n");
+  char text[sizeof base_cfg + 64];
+  snprintf(text, sizeof text, "%.*s@include \"zone.inc\"\n",
+           (int)(strstr(base_cfg, "zone =") - base_cfg), base_cfg);
+  write_file(tmp("inc.cfg"), text);
+  const char *args[] = {"hazard", "inc.cfg", "-o", "inc.h5", "--samples", "40", NULL};
+  run_killed_at("checkpoint:2", args);
+  write_file(tmp("zone.inc"), "# the same zone\nzone = { half_extent = 60.0; cell = 2.0; dr = "
+                              "2.0; n_r = 40; groups = 4; };\n");
+  const char *res[] = {"hazard", "inc.cfg", "-o", "inc.h5", "--samples", "40", "--resume", NULL};
+  char *e = NULL;
+  cr_expect_eq(run(res, &e, NULL), 2, "%s", e);
+  cr_expect(strstr(e, "zone.inc (@include 1) has changed") != NULL, "%s", e);
+  free(e);
+}

@@ -158,7 +158,7 @@ Test(inputs, a_mass_table_that_is_a_device_is_refused_not_read_for_ever) {
   double *edges = NULL, *counts = NULL;
   int bins = 0;
   fz_error err;
-  cr_assert_eq(fz_mass_table_read("/dev/zero", &edges, &counts, &bins, &err), FZ_EINPUT);
+  cr_assert_eq(fz_mass_table_read("/dev/zero", &edges, &counts, &bins, "t", NULL, &err), FZ_EINPUT);
   cr_expect(strstr(err.msg, "/dev/zero: is a character device, not a mass table") != NULL, "%s",
             err.msg);
 }
@@ -168,7 +168,8 @@ Test(inputs, a_mass_table_from_a_fifo_nobody_writes_to_is_refused) {
   double *edges = NULL, *counts = NULL;
   int bins = 0;
   fz_error err;
-  cr_assert_eq(fz_mass_table_read(tmp("fifo.csv"), &edges, &counts, &bins, &err), FZ_EINPUT);
+  cr_assert_eq(fz_mass_table_read(tmp("fifo.csv"), &edges, &counts, &bins, "t", NULL, &err),
+               FZ_EINPUT);
   cr_expect(strstr(err.msg, "gave nothing to read") != NULL, "%s", err.msg);
 }
 
@@ -179,7 +180,8 @@ Test(inputs, a_mass_table_from_a_pipe_is_read) {
   double *edges = NULL, *counts = NULL;
   int bins = 0;
   fz_error err;
-  cr_assert_eq(fz_mass_table_read(path, &edges, &counts, &bins, &err), FZ_OK, "%s", err.msg);
+  cr_assert_eq(fz_mass_table_read(path, &edges, &counts, &bins, "t", NULL, &err), FZ_OK, "%s",
+               err.msg);
   cr_expect_eq(bins, 2);
   cr_expect_eq(counts[1], 120.0);
   free(edges);
