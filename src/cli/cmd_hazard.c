@@ -17,6 +17,7 @@
 #include "fz_hazard.h"
 #include "h5stream.h"
 #include "mpi_farm.h"
+#include "outlock.h"
 #include "zone_write.h"
 
 #include <math.h>
@@ -536,6 +537,9 @@ int fz_cmd_hazard(int argc, char **argv, const char *command_line) {
     rctx.state_bytes = rctx.zone_bytes + sizeof(fz_farm_stats);
     st = run_ctx_alloc(&rctx, fz_farm_block_size(farm), &err);
   }
+  fz_outlock lock = {.path = ""}; /* one run at a time on the output, whatever HDF5 does */
+  if (st == FZ_OK && rank == 0)
+    st = fz_outlock_take(&lock, a->h5, &err);
   if (st == FZ_OK && rank == 0) {
     st = open_output(a, cfg, command_line, sc, &rctx, h5, &fs, &pos, &from, &err);
     h5_open = st == FZ_OK;
@@ -612,6 +616,7 @@ done:
     if (empty)
       remove(h5->partial);
   }
+  fz_outlock_release(&lock);
   run_ctx_free(&rctx);
   fz_farm_free(farm);
   fz_zone_free(zone);

@@ -21,5 +21,10 @@ void fz_crashpoint(const char *name, long long n) {
   } else if (at[len] != '\0') {
     return;
   }
-  kill(getpid(), SIGKILL);
+  /* FZ_CRASH_SIGNAL picks another signal: STOP (the process waits, stopped, for a test to
+   * look at it while it runs, then SIGCONT) or INT (as Ctrl-C) */
+  const char *sig = getenv("FZ_CRASH_SIGNAL");
+  kill(getpid(), sig && strcmp(sig, "STOP") == 0  ? SIGSTOP
+                 : sig && strcmp(sig, "INT") == 0 ? SIGINT
+                                                  : SIGKILL);
 }

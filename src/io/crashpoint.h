@@ -3,7 +3,9 @@
  * safety is tested at a chosen place instead of after a wall-clock guess.
  *
  * FZ_CRASH_AT=NAME or FZ_CRASH_AT=NAME:N in the environment makes fz_crashpoint(NAME, n) send
- * SIGKILL to the process when n == N (any n without ":N"). Unset, it costs one getenv per call,
+ * SIGKILL to the process when n == N (any n without ":N"); FZ_CRASH_SIGNAL=STOP sends SIGSTOP
+ * instead (the run waits, stopped, for a test to act while it runs, then SIGCONT), and
+ * FZ_CRASH_SIGNAL=INT sends SIGINT (Ctrl-C). Unset, it costs one getenv per call,
  * and it is only called at checkpoints and in the final write. The points (h5stream.c):
  * "checkpoint:N" after checkpoint N is complete; then the phases of the final write: "finish"
  * when the complete file "<output>.tmp" is made (root attributes, /fragments copied), "close"

@@ -537,3 +537,50 @@ Test(resume, an_include_edited_between_sessions_is_refused_naming_it) {
   cr_expect(strstr(e, "zone.inc (@include 1) has changed") != NULL, "%s", e);
   free(e);
 }
+
+/* ------------------------------------------------------------------ */
+/* Two runs on one output                                              */
+/* ------------------------------------------------------------------ */
+
+Test(resume, a_second_run_on_the_same_output_is_refused_naming_the_first) {
+  /* with HDF5's file locking off, as on NFS and Lustre, both proceeded and the second one's
+   * failure left the first's name holding the second's data */
+  const char *c = cfg("two.cfg", "");
+  const char *ref[] = {"hazard", c, "-o", "two_ref.h5", "--samples", "40", NULL};
+  cr_assert_eq(run(ref, NULL, NULL), 0);
+  setenv("HDF5_USE_FILE_LOCKING", "FALSE", 1);
+  setenv("FZ_CRASH_AT", "checkpoint:1", 1);
+  setenv("FZ_CRASH_SIGNAL", "STOP", 1); /* the first run waits, stopped, after checkpoint 1 */
+  const char *first[] = {"hazard", c, "-o", "two.h5", "--samples", "40", NULL};
+  const pid_t pid = start(tmp(".first.err"), first);
+  unsetenv("FZ_CRASH_AT");
+  unsetenv("FZ_CRASH_SIGNAL");
+  int ws;
+  cr_assert_eq(waitpid(pid, &ws, WUNTRACED), pid);
+  cr_assert(WIFSTOPPED(ws), "the first run did not stop at its checkpoint");
+  const char *second[] = {"hazard", c, "-o", "two.h5", "--samples", "40", "--seed", "9", NULL};
+  char *e = NULL, want[128];
+  const int second_status = run(second, &e, NULL);
+  snprintf(want, sizeof want, "another fragzone run is writing two.h5 (pid %ld)", (long)pid);
+  kill(pid, SIGCONT);
+  cr_assert_eq(waitpid(pid, &ws, 0), pid);
+  unsetenv("HDF5_USE_FILE_LOCKING");
+  cr_expect_eq(second_status, 1, "%s", e);
+  cr_expect(strstr(e, want) != NULL, "want '%s' in: %s", want, e);
+  free(e);
+  cr_expect(WIFEXITED(ws) && WEXITSTATUS(ws) == 0, "the first run did not finish");
+  fzt_expect_same_h5(tmp("two_ref.h5"), tmp("two.h5"));
+  cr_expect(access(tmp("two.h5.lock"), F_OK) != 0, "the lock is left behind");
+}
+
+Test(resume, a_lock_left_by_a_killed_run_is_taken_over) {
+  const char *c = cfg("st.cfg", "");
+  const char *args[] = {"hazard", c, "-o", "st.h5", "--samples", "40", NULL};
+  run_killed_at("checkpoint:1", args);
+  cr_assert(access(tmp("st.h5.lock"), F_OK) == 0, "a killed run leaves its lock");
+  const char *res[] = {"hazard", c, "-o", "st.h5", "--samples", "40", "--resume", NULL};
+  char *e = NULL;
+  cr_expect_eq(run(res, &e, NULL), 0, "%s", e);
+  free(e);
+  cr_expect(access(tmp("st.h5.lock"), F_OK) != 0);
+}
