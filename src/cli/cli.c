@@ -6,6 +6,7 @@
 #include <stdlib.h>
 #include <string.h>
 #include <errno.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 int fz_cli_exit_code(fz_status st) {
@@ -27,7 +28,28 @@ int fz_cli_usage_error(const char *cmd, const char *fmt, ...) {
   return FZ_EXIT_USAGE;
 }
 
+int fz_cli_same_file(const char *a, const char *b) {
+  struct stat sa, sb;
+  return strcmp(a, b) == 0 || (stat(a, &sa) == 0 && stat(b, &sb) == 0 && sa.st_dev == sb.st_dev &&
+                               sa.st_ino == sb.st_ino);
+}
+
 int fz_cli_check_out_dir(const char *cmd, const char *opt, const char *path) {
+  /* the output itself: a file name, and not something a rename over it would destroy (a
+   * directory fails only at the end of the run, a device or FIFO would be replaced) */
+  const size_t len = strlen(path);
+  struct stat sb;
+  if (len > 0 && path[len - 1] == '/')
+    return fz_cli_usage_error(cmd, "%s %s: names a directory; give a file name (like %szone.h5)",
+                              opt, path, path);
+  if (stat(path, &sb) == 0 && S_ISDIR(sb.st_mode))
+    return fz_cli_usage_error(cmd, "%s %s: is a directory; give a file name (like %s/zone.h5)", opt,
+                              path, path);
+  if (stat(path, &sb) == 0 && !S_ISREG(sb.st_mode))
+    return fz_cli_usage_error(cmd,
+                              "%s %s: exists and is not a regular file (a device, FIFO or "
+                              "socket): fragzone writes a new file and renames it over the name",
+                              opt, path);
   char d[4096];
   snprintf(d, sizeof d, "%s", path);
   char *slash = strrchr(d, '/');

@@ -27,9 +27,13 @@ int fz_cli_usage_error(const char *cmd, const char *fmt, ...)
 #endif
     ;
 
-/** An output file's directory must exist and be writable: checked before a possibly long run.
- *  Returns -1 when it is, else prints "fragzone CMD: OPT PATH: cannot write in the directory
- *  ..." and returns FZ_EXIT_RUNTIME (an unwritable path is a runtime failure, exit 1). */
+/** Whether paths a and b name the same file (the same name, or the same existing file). */
+int fz_cli_same_file(const char *a, const char *b);
+/** An output path must name a file, and its directory exist and be writable: checked before a
+ *  possibly long run. Returns -1 when it does; a path ending in '/', an existing directory or
+ *  an existing non-regular file (device, FIFO, socket) is a usage error (FZ_EXIT_USAGE, the
+ *  message saying what to give); an unwritable or missing directory prints "fragzone CMD: OPT
+ *  PATH: cannot write in the directory ..." and returns FZ_EXIT_RUNTIME (exit 1). */
 int fz_cli_check_out_dir(const char *cmd, const char *opt, const char *path);
 
 /*

@@ -118,6 +118,8 @@ static int parse_args(const char *cmd, const char *help, int argc, char **argv, 
   const char *outs[2] = {a->h5, a->csv};
   for (int k = 0; k < 2; k++) {
     int rc;
+    if (outs[k] && fz_cli_same_file(outs[k], a->config))
+      return fz_cli_usage_error(cmd, "%s %s: is the config itself", k ? "--csv" : "-o", outs[k]);
     if (outs[k] && (rc = fz_cli_check_out_dir(cmd, k ? "--csv" : "-o", outs[k])) >= 0)
       return rc;
   }

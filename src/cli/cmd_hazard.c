@@ -211,7 +211,9 @@ static int parse_hazard_args(int argc, char **argv, hazard_args *a) {
   if (budget &&
       (rc = add_flag_override(a, "--max-flights", "simulation.max_flights", budget, 1)) >= 0)
     return rc;
-  /* an unwritable output directory is found before a possibly long run */
+  /* a bad output path is found before a possibly long run */
+  if (fz_cli_same_file(a->h5, a->config))
+    return fz_cli_usage_error("hazard", "-o %s: is the config itself", a->h5);
   return fz_cli_check_out_dir("hazard", "-o", a->h5);
 }
 

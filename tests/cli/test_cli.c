@@ -514,3 +514,56 @@ Test(cli, sweep_hdf5_has_values_summary_and_runs_with_attributes) {
   free(csv);
   run_free(&r);
 }
+
+/* ------------------------------------------------------------------ */
+/* Output paths checked before the run                                 */
+/* ------------------------------------------------------------------ */
+
+/* A hazard run on demo.cfg: it runs a second or more, so a refusal that comes at once, with
+ * nothing written and no flight reported, is one made before the flights. */
+static run_result hazard_to(const char *out) {
+  char cfgpath[600];
+  snprintf(cfgpath, sizeof cfgpath, "%s/configs/demo.cfg", getenv("FZ_ROOT"));
+  return run("hazard", cfgpath, "-o", out, NULL);
+}
+
+static void expect_refused_before_flying(run_result r, const char *needle) {
+  cr_expect_eq(r.status, 2, "exit %d: %s", r.status, r.err);
+  cr_expect(strstr(r.err, needle) != NULL, "stderr lacks '%s': %s", needle, r.err);
+  cr_expect(strstr(r.err, "flights") == NULL, "it flew first: %s", r.err);
+  run_free(&r);
+}
+
+Test(cli, an_output_that_is_an_existing_directory_is_refused_before_flying) {
+  cr_assert_eq(mkdir(tmp("outdir"), 0700), 0);
+  expect_refused_before_flying(hazard_to("outdir"), "-o outdir: is a directory");
+  cr_expect(!exists(tmp("outdir.partial")), "an unresumable partial file was left");
+  rmdir(tmp("outdir"));
+}
+
+Test(cli, an_output_ending_in_a_slash_is_refused_before_flying) {
+  /* the partial file was then "out/.partial", hidden */
+  cr_assert_eq(mkdir(tmp("out"), 0700), 0);
+  expect_refused_before_flying(hazard_to("out/"), "-o out/: names a directory");
+  cr_expect(!exists(tmp("out/.partial")), "a hidden partial file was left");
+  rmdir(tmp("out"));
+}
+
+Test(cli, an_output_that_is_a_fifo_is_refused_and_left_a_fifo) {
+  write_file(tmp("vac.cfg"), vacuum_cfg);
+  cr_assert_eq(mkfifo(tmp("pipe.csv"), 0600), 0);
+  const char *needles[] = {"--csv pipe.csv: exists and is not a regular file", NULL};
+  expect_bad(run("trajectory", "vac.cfg", "-o", "out.h5", "--csv", "pipe.csv", NULL), needles);
+  struct stat sb;
+  cr_expect(stat(tmp("pipe.csv"), &sb) == 0 && S_ISFIFO(sb.st_mode), "the FIFO was replaced");
+  remove(tmp("pipe.csv"));
+}
+
+Test(cli, an_output_that_is_the_config_is_refused) {
+  write_file(tmp("vac.cfg"), vacuum_cfg);
+  const char *needles[] = {"-o ./vac.cfg: is the config itself", NULL};
+  expect_bad(run("trajectory", "vac.cfg", "-o", "./vac.cfg", NULL), needles);
+  char *text = read_file(tmp("vac.cfg"));
+  cr_expect_str_eq(text, vacuum_cfg);
+  free(text);
+}
