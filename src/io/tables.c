@@ -164,6 +164,15 @@ fz_status fz_mass_table_read(const char *path, double **edges, double **counts, 
                         path, lineno, v[0], v[1], v[2]);
       break;
     }
+    if (v[2] > FZ_MASS_TABLE_MAX_COUNT) {
+      /* counts of 1e300 made the zone's sums of weights and of their squares infinite: the
+       * standard errors in the file were Inf */
+      st = fz_error_set(err, FZ_EINPUT,
+                        "%s:%d: count = %g: at most %g fragments per bin (a bound that keeps every "
+                        "sum of weights and of their squares finite)",
+                        path, lineno, v[2], FZ_MASS_TABLE_MAX_COUNT);
+      break;
+    }
     if (n > 0 && fabs(v[0] * 1e-3 - e[n]) > 1e-9 * e[n]) {
       st = fz_error_set(
           err, FZ_EINPUT,

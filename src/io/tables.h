@@ -13,6 +13,10 @@
  */
 fz_status fz_cd_table_read(const char *path, fz_cd_table *t, fz_error *err);
 
+/** Largest count of a mass-table bin: a numerical bound (real counts are far below it) under
+ *  which the zone's weights, their sums and the sums of their squares stay finite. */
+#define FZ_MASS_TABLE_MAX_COUNT 1e12
+
 /**
  * Read a fragment-mass table: CSV rows "m_lo_g,m_hi_g,count" of contiguous bins
  * (grams in the file), '#' comments and blank lines ignored, the first other line a

@@ -225,3 +225,14 @@ Test(inputs, a_nested_include_is_relative_to_the_file_that_includes_it) {
   cr_expect_eq(speed_of(c), 321.0);
   fz_config_free(c);
 }
+
+Test(inputs, a_mass_table_count_of_1e300_is_refused_naming_the_line) {
+  /* the run went on and wrote Inf into 8 standard-error datasets */
+  write_file(tmp("huge.csv"), "m_lo_g,m_hi_g,count\n0.5,1.0,310\n1.0,2.0,1e300\n");
+  double *edges = NULL, *counts = NULL;
+  int bins = 0;
+  fz_error err;
+  cr_assert_eq(fz_mass_table_read(tmp("huge.csv"), &edges, &counts, &bins, "t", NULL, &err),
+               FZ_EINPUT);
+  cr_expect(strstr(err.msg, "huge.csv:3: count = 1e+300: at most 1e+12") != NULL, "%s", err.msg);
+}
