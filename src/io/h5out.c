@@ -8,6 +8,7 @@
 #include <fcntl.h>
 #include <signal.h>
 #include <hdf5_hl.h>
+#include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -252,9 +253,34 @@ static fz_status describe(hid_t loc, const char *name, const char *units, const 
 }
 
 /* One n-dimensional dataset of a native type, then its units and description. */
+/* No infinity reaches a file: an Inf comes from an input out of scale (or a defect), never
+ * from a documented quantity (NaN is how a file says "none", and is documented where it
+ * appears), so the writer refuses it, naming the object, before anything is written. */
+static fz_status finite_or_refuse(hid_t loc, const char *name, const char *obj, const double *v,
+                                  size_t n, fz_error *err) {
+  for (size_t i = 0; i < n; i++)
+    if (isinf(v[i])) {
+      char file[1024];
+      final_name(loc, file, sizeof file);
+      return fz_error_set(err, FZ_EINPUT,
+                          "%s: %s%s%s[%zu] = %g: a result beyond the range of a double, from an "
+                          "input out of scale; nothing is written under the output's name",
+                          file, obj ? obj : "", obj ? " attribute " : "", name, i, v[i]);
+    }
+  return FZ_OK;
+}
+
 static fz_status make_dataset(hid_t loc, const char *name, int rank, const hsize_t *dims,
                               hid_t type, const void *data, const char *units,
                               const char *description, fz_error *err) {
+  if (type == H5T_NATIVE_DOUBLE) {
+    size_t n = 1;
+    for (int i = 0; i < rank; i++)
+      n *= (size_t)dims[i];
+    fz_status st = finite_or_refuse(loc, name, NULL, data, n, err);
+    if (st != FZ_OK)
+      return st;
+  }
   errno = 0;
   if (H5LTmake_dataset(loc, name, rank, dims, type, data) < 0)
     return h5_fail(err, loc, "dataset", name, NULL);
@@ -287,6 +313,9 @@ fz_status fz_h5_imatrix(hid_t loc, const char *name, const int *data, size_t row
 
 fz_status fz_h5_scalar(hid_t loc, const char *name, double value, const char *units,
                        const char *description, fz_error *err) {
+  fz_status st = finite_or_refuse(loc, name, NULL, &value, 1, err);
+  if (st != FZ_OK)
+    return st;
   errno = 0;
   if (H5LTmake_dataset_double(loc, name, 0, NULL, &value) < 0)
     return h5_fail(err, loc, "dataset", name, NULL);
@@ -333,6 +362,9 @@ fz_status fz_h5_attr_string(hid_t loc, const char *obj, const char *name, const 
 
 fz_status fz_h5_attr_double(hid_t loc, const char *obj, const char *name, double value,
                             fz_error *err) {
+  fz_status st = finite_or_refuse(loc, name, obj, &value, 1, err);
+  if (st != FZ_OK)
+    return st;
   errno = 0;
   if (H5LTset_attribute_double(loc, obj, name, &value, 1) < 0)
     return h5_fail(err, loc, "attribute", name, obj);

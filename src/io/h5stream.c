@@ -12,6 +12,7 @@
 #include <errno.h>
 #include <fcntl.h>
 #include <hdf5_hl.h>
+#include <math.h>
 #include <signal.h>
 #include <stdint.h>
 #include <stdio.h>
@@ -558,6 +559,13 @@ fz_status fz_h5s_append(fz_h5s_file *f, size_t n, const void *const *columns, fz
   if (n == 0 || f->ncols == 0)
     return FZ_OK;
   const hsize_t start = (hsize_t)f->rows, count = n, total = (hsize_t)f->rows + n;
+  for (int c = 0; c < f->ncols; c++) /* no infinity reaches a file (h5out.c) */
+    for (size_t i = 0; !f->cols[c].is_int && i < n; i++)
+      if (isinf(((const double *)columns[c])[i]))
+        return fz_error_set(err, FZ_EINPUT,
+                            "%s: /fragments/%s = %g for a flight: a result beyond the range of a "
+                            "double, from an input out of scale",
+                            f->partial, f->cols[c].name, ((const double *)columns[c])[i]);
   for (int c = 0; c < f->ncols; c++) {
     hid_t ds = f->col_ds[c], fs = H5I_INVALID_HID, ms = H5I_INVALID_HID;
     int ok = H5Dset_extent(ds, &total) >= 0 && (fs = H5Dget_space(ds)) >= 0 &&
