@@ -3,6 +3,7 @@
 #include "h5out.h"
 
 #include <errno.h>
+#include <math.h>
 #include <fcntl.h>
 #include <signal.h>
 #include <string.h>
@@ -12,6 +13,7 @@ fz_status fz_csv_open(fz_csv_file *c, const char *path, fz_error *err) {
   c->f = NULL;
   c->tmp[0] = '\0';
   c->err = 0;
+  c->rows = c->inf_row = 0;
   /* a file-size limit (ulimit -f) must fail the write with EFBIG, not kill us with SIGXFSZ */
   signal(SIGXFSZ, SIG_IGN);
   if (snprintf(c->path, sizeof c->path, "%s", path) >= (int)sizeof c->path)
@@ -44,6 +46,13 @@ fz_status fz_csv_finish(fz_csv_file *c, fz_error *err) {
     fz_csv_abort(c);
     return fz_error_set(err, FZ_EIO, "%s: error writing the CSV file: %s", c->path, strerror(e));
   }
+  if (c->inf_row) {
+    fz_csv_abort(c);
+    return fz_error_set(err, FZ_EINPUT,
+                        "%s: data row %ld holds an infinite value: a result beyond the range of a "
+                        "double, from an input out of scale; nothing is written",
+                        c->path, c->inf_row);
+  }
   return FZ_OK;
 }
 
@@ -74,6 +83,9 @@ void fz_csv_abort(fz_csv_file *c) {
 }
 
 void fz_csv_num(fz_csv_file *c, double x, int last) {
+  if (isinf(x) && !c->inf_row)
+    c->inf_row = c->rows + 1;
   if (fprintf(c->f, "%.10g%c", x, last ? '\n' : ',') < 0 && !c->err)
     c->err = errno ? errno : EIO;
+  c->rows += last;
 }

@@ -1,11 +1,12 @@
 /*
- * test_h5out.c -- the HDF5 writer refuses an infinite value (src/io/h5out.c): no Inf reaches a
- * file, whatever produced it, while NaN (how a file says "none", documented where it is used)
- * is written. In process, on a temporary file that is then removed.
+ * test_h5out.c -- the HDF5 and CSV writers refuse an infinite value (src/io/h5out.c): no Inf
+ * reaches a file, whatever produced it, while NaN (how a file says "none", documented where it is
+ * used) is written. In process, on a temporary file that is then removed.
  */
 #include <criterion/criterion.h>
 
 #include "fz_test.h"
+#include "csvout.h"
 #include "h5out.h"
 
 #include <math.h>
@@ -58,4 +59,18 @@ Test(h5out, nan_is_written) {
   cr_expect_eq(fz_h5_scalar(f.file, "none", NAN, "m", "no value", &err), FZ_OK, "%s", err.msg);
   cr_expect_eq(fz_h5_attr_double(f.file, "none", "se", NAN, &err), FZ_OK, "%s", err.msg);
   fz_h5_abort(&f);
+}
+
+Test(h5out, a_csv_file_with_an_infinite_value_is_refused_and_not_left) {
+  fz_csv_file c;
+  fz_error err;
+  const char *path = fzt_path(tmpdir, "x.csv");
+  cr_assert_eq(fz_csv_open(&c, path, &err), FZ_OK, "%s", err.msg);
+  fz_csv_num(&c, 1.0, 0);
+  fz_csv_num(&c, 2.0, 1);
+  fz_csv_num(&c, INFINITY, 0);
+  fz_csv_num(&c, NAN, 1);
+  cr_expect_eq(fz_csv_commit(&c, &err), FZ_EINPUT);
+  cr_expect(strstr(err.msg, "x.csv: data row 2 holds an infinite value") != NULL, "%s", err.msg);
+  cr_expect(access(path, F_OK) != 0, "a CSV file with Inf was written");
 }
