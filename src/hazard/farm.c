@@ -28,6 +28,7 @@
 #include "splitmix.h"
 #include "vec.h"
 
+#include <limits.h>
 #include <math.h>
 #include <omp.h>
 #include <stddef.h>
@@ -310,6 +311,16 @@ static fz_farm *farm_new(const fz_sampler *smp, const fz_munition *m, const fz_f
     const long by_budget = o->max_flights / f->total;
     if (by_budget < f->max_rounds)
       f->max_rounds = by_budget < 1 ? 1 : by_budget;
+  }
+  /* every flight of the run is counted in a long (the progress, the budget, the position of a
+   * resume): samples x segments x rounds must fit, or the counts would wrap */
+  if (f->max_rounds > LONG_MAX / f->total) {
+    fz_error_set(err, FZ_EINPUT,
+                 "farm: %ld flights a round (samples %ld x %d segments) x %ld rounds is more "
+                 "than %ld flights: fewer samples or rounds",
+                 f->total, f->per, f->n_flown, f->max_rounds, LONG_MAX);
+    fz_farm_free(f);
+    return NULL;
   }
   f->nt = o->threads > 0 ? o->threads : omp_get_max_threads();
   f->block = o->block < f->total ? o->block : f->total;

@@ -326,3 +326,22 @@ Test(hazard_scale, max_flights_caps_the_rounds) {
   cr_expect_eq(st.converged, 0);
   fz_zone_free(z);
 }
+
+Test(hazard_scale, a_run_of_more_flights_than_a_long_counts_is_refused) {
+  /* 1e12 samples x 16 segments x 1e6 rounds (each within the schema's range) is 1.6e19
+   * flights: the round's flight count times the rounds wrapped */
+  scen s;
+  scen_default(&s, 1000000000000L);
+  fz_segment seg[16];
+  for (int k = 0; k < 16; k++)
+    seg[k] = s.seg[0];
+  s.m.segments = seg;
+  s.m.n_segments = 16;
+  s.farm.rounds = 1000000;
+  fz_error err;
+  fz_farm *f = fz_farm_create(&s.m, &s.fo, 7, &s.zo, &s.farm, &err);
+  cr_expect_null(f, "a farm of 1.6e19 flights was made");
+  cr_expect(strstr(err.msg, "x 1000000 rounds is more than 9223372036854775807 flights") != NULL,
+            "%s", err.msg);
+  fz_farm_free(f);
+}
