@@ -205,6 +205,12 @@ static int parse_hazard_args(int argc, char **argv, hazard_args *a) {
     return rc;
   if (rounds && (rc = add_flag_override(a, "--rounds", "simulation.rounds", rounds, 1)) >= 0)
     return rc;
+  double x;
+  if (target && fz_cli_parse_num(target, &x) == 0 && !(x > 0))
+    return fz_cli_usage_error("hazard",
+                              "--target-stderr %s: must be > 0 (a relative standard error; "
+                              "without the option a fixed number of rounds is flown)",
+                              target);
   if (target &&
       (rc = add_flag_override(a, "--target-stderr", "simulation.target_stderr", target, 0)) >= 0)
     return rc;

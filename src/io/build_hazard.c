@@ -362,6 +362,16 @@ fz_status fz_scenario_build(const fz_config *c, fz_scenario *sc, fz_error *err) 
   fa->target_stderr = get_real(c, "simulation.target_stderr", 0.0);
   fa->rounds = get_int(c, "simulation.rounds", fa->target_stderr > 0 ? 100 : 1);
   fa->max_flights = get_int(c, "simulation.max_flights", 0);
+  if (fa->max_flights > 0 && !(fa->target_stderr > 0)) {
+    /* a budget without a target was silently ignored (one round is flown) */
+    char msg[256];
+    snprintf(msg, sizeof msg,
+             "simulation.max_flights = %ld: a flight budget for simulation.target_stderr "
+             "(--target-stderr), which is not set: give a target, or leave the budget out",
+             fa->max_flights);
+    const char *keys[] = {"simulation.max_flights", NULL};
+    return cfg_error(c, err, msg, keys);
+  }
   sc->seed = (uint64_t)get_int(c, "simulation.seed", 1);
   int ft = 0;
   fz_config_get_bool(c, "simulation.fragments_table", &ft);

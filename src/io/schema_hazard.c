@@ -434,8 +434,8 @@ const fz_cfg_key fz_cfg_schema_hazard[] = {
      .lo = 0,
      .hi = 1e15,
      .unit = "",
-     .doc = "Flight budget with target_stderr: no round is started that would pass it "
-            "(--max-flights); 0 = no budget but the rounds."},
+     .doc = "Flight budget of target_stderr (an error without it): no round is started that "
+            "would pass it (--max-flights); 0 = no budget but the rounds."},
     /* zone: docs/model.md sec. 8 */
     {.path = "zone.half_extent",
      FZ_CFG_REAL1(500.0),

@@ -372,3 +372,22 @@ Test(hazard_cli, a_seed_beyond_64_bits_exits_2_with_the_number_as_given) {
   cr_expect(access(tmp("seed.h5"), F_OK) != 0);
   run_free(&r);
 }
+
+Test(hazard_cli, a_flight_budget_without_a_target_exits_2) {
+  /* --max-flights without --target-stderr was silently ignored */
+  run_result r = run("hazard", cfg("b.cfg", ""), "-o", "b.h5", "--max-flights", "100", NULL);
+  cr_expect_eq(r.status, 2, "%s", r.err);
+  cr_expect(strstr(r.err, "--max-flights 100: simulation.max_flights = 100: a flight budget for "
+                          "simulation.target_stderr") != NULL,
+            "%s", r.err);
+  cr_expect(access(tmp("b.h5"), F_OK) != 0);
+  run_free(&r);
+}
+
+Test(hazard_cli, a_target_stderr_of_0_exits_2) {
+  /* --target-stderr 0 was accepted and meant "no target" */
+  run_result r = run("hazard", cfg("t.cfg", ""), "-o", "t.h5", "--target-stderr", "0", NULL);
+  cr_expect_eq(r.status, 2, "%s", r.err);
+  cr_expect(strstr(r.err, "--target-stderr 0: must be > 0") != NULL, "%s", r.err);
+  run_free(&r);
+}
