@@ -22,6 +22,7 @@
 
 #include <math.h>
 #include <omp.h>
+#include <signal.h>
 #include <stdlib.h>
 #include <string.h>
 #include <unistd.h>
@@ -67,7 +68,10 @@ static const char hazard_help[] =
     "Progress goes to stderr when it is a terminal; a one-line summary at the end always.\n"
     "Results are identical for any thread count with the same seed. Flights the solver\n"
     "cannot finish are counted (with CVODE's reason) in /metrics, not dropped.\n"
-    "Exit status: 0 done, 2 bad usage or input (nothing written), 1 runtime failure.\n";
+    "Ctrl-C (or SIGTERM) stops the run after the block in flight with a checkpoint, and\n"
+    "says how to resume it.\n"
+    "Exit status: 0 done, 2 bad usage or input (nothing written), 1 runtime failure,\n"
+    "130 (143) stopped by Ctrl-C (SIGTERM), resumable.\n";
 
 typedef struct {
   const char *config;
@@ -242,7 +246,8 @@ typedef struct {
   long long sessions;
   double last_ckpt, ckpt_cost; /* wall clock of the last checkpoint, and its cost [s] */
   long checkpoints;
-  int behind; /* the last block's checkpoint was skipped (at behind_pos, behind_fs) */
+  int behind;  /* the last block's checkpoint was skipped (at behind_pos, behind_fs) */
+  int stopped; /* on_block stopped the run after a signal (interrupted) */
   fz_farm_position behind_pos;
   fz_farm_stats behind_fs;
   fz_error err; /* what a hook failed with */
@@ -296,6 +301,15 @@ static int checkpoint(run_ctx *r, const fz_farm_position *pos, const fz_farm_sta
   return 0;
 }
 
+/* Ctrl-C (SIGINT) or a batch system's SIGTERM: the run stops after the block in flight with a
+ * checkpoint, and says how to resume. The handler is one-shot (SA_RESETHAND): a second Ctrl-C
+ * kills at once, which the last checkpoint also survives. */
+static volatile sig_atomic_t interrupted;
+
+static void on_interrupt(int sig) {
+  interrupted = sig;
+}
+
 static int on_block(void *user, const fz_farm_position *pos, const fz_farm_stats *fs) {
   run_ctx *r = user;
   if (!r->h5)
@@ -306,6 +320,12 @@ static int on_block(void *user, const fz_farm_position *pos, const fz_farm_stats
     if ((r->st = fz_h5s_append(r->h5, r->rows.n, cols, &r->err)) != FZ_OK)
       return 1;
     r->rows.n = 0;
+  }
+  if (interrupted) { /* a checkpoint of this block, then stop */
+    if (checkpoint(r, pos, fs) != 0)
+      return 1;
+    r->stopped = 1;
+    return 1;
   }
   const double now = fs->wall_s;
   if (r->checkpoints > 0 && r->ckpt_cost > 0.1 && now - r->last_ckpt < 20.0 * r->ckpt_cost) {
@@ -565,9 +585,32 @@ int fz_cmd_hazard(int argc, char **argv, const char *command_line) {
   fs.ranks = ranks;
   fz_farm_hooks hooks = {
       .record = on_record, .progress = on_progress, .block = on_block, .user = &rctx};
+  struct sigaction sa, old_int, old_term;
+  memset(&sa, 0, sizeof sa);
+  sa.sa_handler = on_interrupt;
+  sa.sa_flags = SA_RESETHAND;
+  sigemptyset(&sa.sa_mask);
+  sigaction(SIGINT, &sa, &old_int);
+  sigaction(SIGTERM, &sa, &old_term);
   st = DRIVE(farm, zone, from, &hooks, &fs, &err);
+  sigaction(SIGINT, &old_int, NULL);
+  sigaction(SIGTERM, &old_term, NULL);
   if (rctx.tty && st != FZ_OK)
     fputc('\n', stderr);
+  if (st != FZ_OK && rctx.stopped && rank == 0) {
+    const int sig = (int)interrupted;
+    fprintf(stderr,
+            "fragzone hazard: interrupted (%s) after %ld flights; %s keeps checkpoint %lld: run "
+            "the same command with --resume to finish the run\n",
+            sig == SIGTERM ? "SIGTERM" : "Ctrl-C", fs.flights, h5->partial, h5->seq);
+    exit_code = 128 + sig;
+#ifdef FZ_MPI
+    fz_h5s_close(h5);
+    h5_open = 0;
+    fz_mpi_abort(exit_code);
+#endif
+    goto done;
+  }
   if (st != FZ_OK) {
     if (rctx.st != FZ_OK) /* a hook's own error says more than "stopped by the callback" */
       err = rctx.err, st = rctx.st;

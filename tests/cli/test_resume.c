@@ -584,3 +584,28 @@ Test(resume, a_lock_left_by_a_killed_run_is_taken_over) {
   free(e);
   cr_expect(access(tmp("st.h5.lock"), F_OK) != 0);
 }
+
+Test(resume, ctrl_c_stops_after_a_checkpoint_and_says_how_to_resume) {
+  /* the program sends itself SIGINT at checkpoint 2 (crashpoint.h): it stops after the next
+   * block with a checkpoint, says so, and the partial file resumes to the uninterrupted file */
+  const char *c = cfg("int.cfg", "");
+  const char *ref[] = {"hazard", c, "-o", "int_ref.h5", "--samples", "40", NULL};
+  cr_assert_eq(run(ref, NULL, NULL), 0);
+  setenv("FZ_CRASH_AT", "checkpoint:2", 1);
+  setenv("FZ_CRASH_SIGNAL", "INT", 1);
+  const char *args[] = {"hazard", c, "-o", "int.h5", "--samples", "40", NULL};
+  char *e = NULL;
+  const int status = run(args, &e, NULL);
+  unsetenv("FZ_CRASH_AT");
+  unsetenv("FZ_CRASH_SIGNAL");
+  cr_expect_eq(status, 130, "%s", e);
+  cr_expect(strstr(e, "interrupted (Ctrl-C) after 24 flights; int.h5.partial keeps checkpoint 3: "
+                      "run the same command with --resume") != NULL,
+            "%s", e);
+  free(e);
+  cr_assert(access(tmp("int.h5.partial"), F_OK) == 0 && access(tmp("int.h5"), F_OK) != 0);
+  const char *res[] = {"hazard", c, "-o", "int.h5", "--samples", "40", "--resume", NULL};
+  cr_assert_eq(run(res, &e, NULL), 0, "%s", e);
+  free(e);
+  fzt_expect_same_h5(tmp("int_ref.h5"), tmp("int.h5"));
+}
