@@ -2,14 +2,15 @@
  * cmd_hazard.c -- `fragzone hazard`: the Monte Carlo danger-zone estimate of a
  * whole munition (docs/model.md sec. 7-8) from a scenario file to one HDF5 zone file.
  *
- * In order: arguments (and the output directory) -> the config against the hazard
+ * In order: arguments (and the output path) -> the config against the hazard
  * schema (io/schema_hazard.c) -> the scenario (io/build_hazard.c: munition,
  * explosive, segments with their mass tables, sampling, zone and farm settings,
  * each library check reported with the file, line and key) -> sampler and zone ->
- * the partial file, fresh or resumed (io/h5stream.c) -> the farm (hazard/farm.c)
- * with a progress line on a terminal and a checkpoint after every block -> the
- * results (io/zone_write.c), renamed over the output -> the one-line summary.
- * Bad input exits 2 before any flight and writes nothing.
+ * the output's lock (io/outlock.c) and the partial file, fresh or resumed
+ * (io/h5stream.c) -> the farm (hazard/farm.c) with a progress line on a terminal and a
+ * checkpoint after every block (spaced out when one is slow: on_block) -> the results
+ * (io/zone_write.c) in the complete file beside the partial one, renamed over the output
+ * -> the summary. Bad input exits 2 before any flight and writes nothing.
  */
 #include "build_hazard.h"
 #include "cli.h"
@@ -63,8 +64,9 @@ static const char hazard_help[] =
     "                       (simulation.target_stderr), at most --rounds (default 100) or\n"
     "  --max-flights N      flights (simulation.max_flights)\n"
     "\n"
-    "While it runs the output is FILE.partial, with a checkpoint after every block (and\n"
-    "/fragments appended in chunks); it is renamed to FILE when complete.\n"
+    "While it runs the output is FILE.partial, with a checkpoint after every block (spaced\n"
+    "out to at most 5 % of the run's time when one takes more than 0.1 s) and /fragments\n"
+    "appended in chunks; when complete, FILE is written beside it and renamed.\n"
     "Progress goes to stderr when it is a terminal; a one-line summary at the end always.\n"
     "Results are identical for any thread count with the same seed. Flights the solver\n"
     "cannot finish are counted (with CVODE's reason) in /metrics, not dropped.\n"
