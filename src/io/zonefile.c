@@ -13,8 +13,10 @@
 
 #include <H5PLpublic.h>
 #include <errno.h>
+#include <fcntl.h>
 #include <hdf5_hl.h>
 #include <math.h>
+#include <stdint.h>
 #include <stdlib.h>
 #include <string.h>
 #include <unistd.h>
@@ -191,6 +193,48 @@ static void root_attr_string(hid_t file, const char *name, char *buf, size_t siz
   free(s);
 }
 
+#define ZF_MAX_STRING_EACH 65536u /* bytes of one string of a /metrics list */
+
+/* Whether the n variable-length strings of ds have lengths HDF5 may be asked to read. HDF5
+ * allocates (and fills) a buffer of each element's length before reading the string, and the
+ * lengths are raw data, which carries no checksum: one damaged byte had it allocate 800 MB.
+ * So the lengths are read from the file first. On disk each element is a 4-byte little-endian
+ * length and a global heap ID, an address of the file's address size and a 4-byte index
+ * (HDF5 File Format Specification, "Global Heap ID" in the datatype message's variable-length
+ * class); only a contiguous dataset's raw data has an offset to read them at. */
+static int string_lengths_ok(hid_t ds, size_t n) {
+  hid_t dcpl = H5Dget_create_plist(ds), file = H5Iget_file_id(ds);
+  hid_t fcpl = file >= 0 ? H5Fget_create_plist(file) : H5I_INVALID_HID;
+  size_t addr_size = 0, len_size = 0;
+  const haddr_t at = H5Dget_offset(ds);
+  char path[4096] = "";
+  int ok = dcpl >= 0 && H5Pget_layout(dcpl) == H5D_CONTIGUOUS && fcpl >= 0 &&
+           H5Pget_sizes(fcpl, &addr_size, &len_size) >= 0 && addr_size >= 2 && addr_size <= 16 &&
+           at != HADDR_UNDEF && H5Fget_name(file, path, sizeof path) > 0 && path[0];
+  const size_t each = 4 + addr_size + 4;
+  unsigned char *raw = ok ? malloc(n * each) : NULL;
+  const int fd = raw ? open(path, O_RDONLY | O_CLOEXEC) : -1;
+  ok = fd >= 0 && pread(fd, raw, n * each, (off_t)at) == (ssize_t)(n * each);
+  uint64_t total = 0;
+  for (size_t i = 0; ok && i < n; i++) {
+    const unsigned char *e = raw + i * each;
+    const uint32_t len =
+        (uint32_t)e[0] | (uint32_t)e[1] << 8 | (uint32_t)e[2] << 16 | (uint32_t)e[3] << 24;
+    total += len;
+    ok = len <= ZF_MAX_STRING_EACH && total <= ZF_MAX_STRING;
+  }
+  if (fd >= 0)
+    close(fd);
+  free(raw);
+  if (fcpl >= 0)
+    H5Pclose(fcpl);
+  if (file >= 0)
+    H5Fclose(file);
+  if (dcpl >= 0)
+    H5Pclose(dcpl);
+  return ok;
+}
+
 /* Copies of n variable-length strings read from ds (NULL elements stay NULL); the HDF5
  * buffers are reclaimed. Returns 1 when read, 0 when unreadable, -1 out of memory. */
 static int read_strings(hid_t ds, hid_t space, size_t n, char ***out) {
@@ -198,7 +242,9 @@ static int read_strings(hid_t ds, hid_t space, size_t n, char ***out) {
   char **s = calloc(n ? n : 1, sizeof *s);
   hid_t mt = H5Tcopy(H5T_C_S1);
   H5Tset_size(mt, H5T_VARIABLE);
-  int ok = *out && s && (n == 0 || H5Dread(ds, mt, H5S_ALL, H5S_ALL, H5P_DEFAULT, s) >= 0);
+  int ok = *out && s &&
+           (n == 0 ||
+            (string_lengths_ok(ds, n) && H5Dread(ds, mt, H5S_ALL, H5S_ALL, H5P_DEFAULT, s) >= 0));
   for (size_t i = 0; ok && i < n; i++)
     if (s[i] && !((*out)[i] = strdup(s[i])))
       ok = -1;

@@ -17,7 +17,11 @@
 #include <math.h>
 #include <stdio.h>
 #include <string.h>
+#include <fcntl.h>
+#include <sys/resource.h>
 #include <sys/stat.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
 static char tmpdir[256];
 
@@ -342,4 +346,32 @@ Test(zonefile, a_damaged_metrics_listing_is_bad_input_exit_2) {
   cr_expect_eq(r.status, 2, "exit %d: %s", r.status, r.err);
   cr_expect(strstr(r.err, "damaged.h5: /metrics is damaged") != NULL, "%s", r.err);
   run_free(&r);
+}
+
+Test(zonefile, a_damaged_string_length_does_not_make_report_allocate_it) {
+  /* a failure reason's length (raw data, no checksum) set to 800 MB: HDF5 allocated and filled
+   * a buffer of that size (833 MB peak) before the read failed */
+  run_result r =
+      fzt_run(tmpdir, "hazard", "tiny.cfg", "-o", "fail.h5", "--set", "solver.max_steps=20", NULL);
+  cr_assert_eq(r.status, 0, "%s", r.err);
+  run_free(&r);
+  hid_t f = H5Fopen(tmp("fail.h5"), H5F_ACC_RDONLY, H5P_DEFAULT);
+  hid_t ds = H5Dopen2(f, "/metrics/failure_reasons", H5P_DEFAULT);
+  const haddr_t at = H5Dget_offset(ds);
+  H5Dclose(ds);
+  H5Fclose(f);
+  cr_assert_neq(at, HADDR_UNDEF, "no failure reasons stored");
+  int fd = open(tmp("fail.h5"), O_RDWR);
+  const unsigned char len[4] = {0x00, 0x00, 0x00, 0x32}; /* 0x32000000 bytes, little-endian */
+  cr_assert(fd >= 0 && pwrite(fd, len, 4, (off_t)at) == 4);
+  close(fd);
+  const char *args[] = {"report", "fail.h5", NULL};
+  const pid_t pid = fzt_spawn(tmpdir, "/dev/null", tmp(".err"), 0, args);
+  int ws;
+  struct rusage ru;
+  cr_assert_eq(wait4(pid, &ws, 0, &ru), pid);
+  cr_expect(WIFEXITED(ws) && (WEXITSTATUS(ws) == 0 || WEXITSTATUS(ws) == 2), "status %d", ws);
+  /* the program itself needs some tens of MB (under AddressSanitizer, more): 300 MB is far from
+   * both and from the 800 MB the damaged length asks for */
+  cr_expect_lt(ru.ru_maxrss, 300 * 1024, "peak RSS %ld kB", ru.ru_maxrss);
 }
