@@ -9,13 +9,17 @@
  * input (the command's exit 2) with a message; the reader never reports a runtime failure
  * for what is only a damaged file.
  *
- * The seed is the output of the program on tests/io/test_zonefile.c's scenario (a 10 x 10
- * grid, 8 point-mass flights): `fragzone hazard tiny.cfg -o zone-tiny`; any zone file the
- * current program writes will do (keep them small: libFuzzer mutates the whole file).
+ * The seeds are the output of the program on tests/io/test_zonefile.c's scenario (a 10 x 10
+ * grid, 8 point-mass flights): `fragzone hazard tiny.cfg -o zone-tiny`, then with
+ * `--set solver.max_steps=20` (zone-failures: failure_reasons and _counts filled) and
+ * `--rounds 2 --target-stderr 0.5` (zone-rounds: the rounds' attributes). Any zone file the
+ * current program writes will do; keep them small, libFuzzer mutates the whole file.
  */
 #include "fuzz_common.h"
 
 #include "cli.h"
+
+#include <hdf5.h>
 
 static void fz_fuzz_report_check(fz_status st, const fz_error *err) {
   if (st == FZ_OK)
@@ -26,8 +30,13 @@ static void fz_fuzz_report_check(fz_status st, const fz_error *err) {
 
 int fz_fuzz_report(const uint8_t *data, size_t size) {
   static FILE *null_out;
-  if (!null_out && !(null_out = fopen("/dev/null", "w")))
-    return 0;
+  if (!null_out) {
+    if (!(null_out = fopen("/dev/null", "w")))
+      return 0;
+    /* HDF5's free lists would keep every block it ever freed: the run's memory would grow with
+     * the inputs, not with what one input needs */
+    H5set_free_list_limits(0, 0, 0, 0, 0, 0);
+  }
   fz_fuzz_file f;
   if (fz_fuzz_file_make(&f, data, size, 1) != 0) /* HDF5 resolves the path: no memfd */
     return 0;
@@ -41,6 +50,15 @@ int fz_fuzz_report(const uint8_t *data, size_t size) {
 }
 
 #ifdef FZ_LIBFUZZER
+/* A damaged variable-length string's length (raw data: no checksum) makes HDF5 allocate up to
+ * 4 GiB for its conversion buffer before the short read fails; outside a sanitizer that memory
+ * is only reserved, under ASan it is poisoned, seconds per input. Allocations past 256 MB
+ * return NULL instead (HDF5 then fails the read, as the program does where malloc fails). */
+const char *__asan_default_options(void);
+const char *__asan_default_options(void) {
+  return "allocator_may_return_null=1:max_allocation_size_mb=256";
+}
+
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size);
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) {
   return fz_fuzz_report(data, size);
