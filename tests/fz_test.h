@@ -7,7 +7,8 @@
  *   running $FZ_PROG        run_result, fzt_run, run_free
  *   JSON                    json_number
  *   fixtures                fzt_weak_cylinder (hazard farm), rig, trace, collect (flights)
- *   zone files              fzt_expect_same_h5 (bitwise comparison of two outputs)
+ *   zone files              fzt_expect_same_h5 (bitwise comparison of two outputs),
+ *                           fzt_attr_strings (an attribute of too many strings)
  */
 #ifndef FZ_TEST_H
 #define FZ_TEST_H
@@ -268,6 +269,26 @@ static inline int collect(void *user, const fz_sample *s) {
 /* ------------------------------------------------------------------ */
 /* Zone files                                                          */
 /* ------------------------------------------------------------------ */
+
+/* Replace the root attribute name of file (if there is one) by n fixed-length strings of len
+ * bytes each, every byte 'A': a reader that expects one string must not read all of them into
+ * the buffer of one. */
+static inline void fzt_attr_strings(hid_t file, const char *name, size_t n, size_t len) {
+  if (H5Aexists(file, name) > 0)
+    cr_assert(H5Adelete(file, name) >= 0);
+  hsize_t dims = n;
+  hid_t t = H5Tcopy(H5T_C_S1), sp = H5Screate_simple(1, &dims, NULL);
+  cr_assert(t >= 0 && sp >= 0 && H5Tset_size(t, len) >= 0);
+  char *text = malloc(n * len);
+  cr_assert_not_null(text);
+  memset(text, 'A', n * len);
+  hid_t a = H5Acreate2(file, name, t, sp, H5P_DEFAULT, H5P_DEFAULT);
+  cr_assert(a >= 0 && H5Awrite(a, t, text) >= 0);
+  free(text);
+  H5Aclose(a);
+  H5Sclose(sp);
+  H5Tclose(t);
+}
 
 typedef struct {
   hid_t other;

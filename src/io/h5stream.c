@@ -263,47 +263,26 @@ static void first_difference(const char *a, const char *b, char *out, size_t n) 
            la, nb > 100 ? 100 : nb, lb);
 }
 
-/* Dataset path of the partial file when it is a hard link to a self-contained 1-D dataset
- * of exactly n elements of type (the checkpoint's images and marker), else H5I_INVALID_HID. */
-static hid_t checked_dataset(hid_t file, const char *path, hid_t type, hsize_t n) {
+/* Dataset name under loc, opened with dapl, when it is a hard link to a self-contained 1-D
+ * dataset of type: of exactly n elements (the checkpoint's images and marker), or, with n = 0,
+ * chunked (a /fragments column, extendable); else H5I_INVALID_HID. */
+static hid_t checked_dataset(hid_t loc, const char *name, hid_t type, hsize_t n, hid_t dapl) {
   H5L_info_t li;
-  if (H5Lexists(file, "checkpoint", H5P_DEFAULT) <= 0 ||
-      H5Lget_info(file, "checkpoint", &li, H5P_DEFAULT) < 0 || li.type != H5L_TYPE_HARD)
-    return H5I_INVALID_HID;
-  hid_t g = H5Gopen2(file, "checkpoint", H5P_DEFAULT);
-  hid_t ds = g >= 0 ? fz_zonefile_open_dataset(g, strchr(path, '/') + 1) : H5I_INVALID_HID;
-  if (g >= 0)
-    H5Gclose(g);
-  hid_t t = ds >= 0 ? H5Dget_type(ds) : H5I_INVALID_HID;
-  hid_t sp = ds >= 0 ? H5Dget_space(ds) : H5I_INVALID_HID;
-  hsize_t have = 0;
-  const int ok =
-      t >= 0 && H5Tequal(t, type) > 0 && fz_zonefile_extent(sp, 1, n, &have) && have == n;
-  if (sp >= 0)
-    H5Sclose(sp);
-  if (t >= 0)
-    H5Tclose(t);
-  if (!ok && ds >= 0) {
-    H5Dclose(ds);
-    ds = H5I_INVALID_HID;
-  }
-  return ds;
-}
-
-/* Column name of /fragments (group g) opened with dapl when it is a hard link to a
- * self-contained, chunked, extendable dataset of type, else H5I_INVALID_HID. */
-static hid_t checked_column(hid_t g, const char *name, hid_t type, hid_t dapl) {
-  H5L_info_t li;
-  if (H5Lexists(g, name, H5P_DEFAULT) <= 0 || H5Lget_info(g, name, &li, H5P_DEFAULT) < 0 ||
+  if (H5Lexists(loc, name, H5P_DEFAULT) <= 0 || H5Lget_info(loc, name, &li, H5P_DEFAULT) < 0 ||
       li.type != H5L_TYPE_HARD)
     return H5I_INVALID_HID;
-  hid_t ds = H5Dopen2(g, name, dapl);
+  hid_t ds = H5Dopen2(loc, name, dapl);
   hid_t t = ds >= 0 ? H5Dget_type(ds) : H5I_INVALID_HID;
+  hid_t sp = ds >= 0 ? H5Dget_space(ds) : H5I_INVALID_HID;
   hid_t dcpl = ds >= 0 ? H5Dget_create_plist(ds) : H5I_INVALID_HID;
+  hsize_t have = 0;
   const int ok = ds >= 0 && fz_zonefile_self_contained(ds) && t >= 0 && H5Tequal(t, type) > 0 &&
-                 dcpl >= 0 && H5Pget_layout(dcpl) == H5D_CHUNKED;
+                 fz_zonefile_extent(sp, 1, n ? n : (hsize_t)-1, &have) &&
+                 (n ? have == n : dcpl >= 0 && H5Pget_layout(dcpl) == H5D_CHUNKED);
   if (dcpl >= 0)
     H5Pclose(dcpl);
+  if (sp >= 0)
+    H5Sclose(sp);
   if (t >= 0)
     H5Tclose(t);
   if (!ok && ds >= 0) {
@@ -388,11 +367,17 @@ static fz_status resume_checked(fz_h5s_file *f, const char *resume_config,
     return fz_error_set(err, FZ_EINPUT,
                         "--resume: %s is not a partial fragzone hazard file (no /checkpoint)",
                         f->partial);
-  if ((f->state[0] = checked_dataset(f->file, "checkpoint/state0", H5T_STD_U8LE, state_bytes)) <
-          0 ||
-      (f->state[1] = checked_dataset(f->file, "checkpoint/state1", H5T_STD_U8LE, state_bytes)) <
-          0 ||
-      (f->marker = checked_dataset(f->file, "checkpoint/marker", H5T_STD_I64LE, MARKER_WORDS)) < 0)
+  H5L_info_t li;
+  hid_t ck = H5Lget_info(f->file, "checkpoint", &li, H5P_DEFAULT) >= 0 && li.type == H5L_TYPE_HARD
+                 ? H5Gopen2(f->file, "checkpoint", H5P_DEFAULT)
+                 : H5I_INVALID_HID;
+  if (ck >= 0) {
+    f->state[0] = checked_dataset(ck, "state0", H5T_STD_U8LE, state_bytes, H5P_DEFAULT);
+    f->state[1] = checked_dataset(ck, "state1", H5T_STD_U8LE, state_bytes, H5P_DEFAULT);
+    f->marker = checked_dataset(ck, "marker", H5T_STD_I64LE, MARKER_WORDS, H5P_DEFAULT);
+    H5Gclose(ck);
+  }
+  if (f->state[0] < 0 || f->state[1] < 0 || f->marker < 0)
     return fz_error_set(err, FZ_EINPUT,
                         "--resume: %s: /checkpoint is incomplete or not of this fragzone build "
                         "(state0 and state1 of %zu bytes, marker of %d 64-bit words); run "
@@ -467,7 +452,6 @@ static fz_status resume_checked(fz_h5s_file *f, const char *resume_config,
   meta->sessions = m[M_SESSIONS];
   /* the table: the same columns, their rows as checkpointed, cut back to them */
   f->ncols = ncols;
-  H5L_info_t li;
   hid_t g = ncols && H5Lexists(f->file, "fragments", H5P_DEFAULT) > 0 &&
                     H5Lget_info(f->file, "fragments", &li, H5P_DEFAULT) >= 0 &&
                     li.type == H5L_TYPE_HARD
@@ -484,8 +468,8 @@ static fz_status resume_checked(fz_h5s_file *f, const char *resume_config,
     hsize_t have = 0;
     hid_t sp = H5I_INVALID_HID;
     const int ok =
-        (f->col_ds[c] = checked_column(
-             g, cols[c].name, cols[c].is_int ? H5T_STD_I32LE : H5T_IEEE_F64LE, dapl)) >= 0 &&
+        (f->col_ds[c] = checked_dataset(
+             g, cols[c].name, cols[c].is_int ? H5T_STD_I32LE : H5T_IEEE_F64LE, 0, dapl)) >= 0 &&
         (sp = H5Dget_space(f->col_ds[c])) >= 0 && fz_zonefile_extent(sp, 1, (hsize_t)-1, &have) &&
         have >= rows;
     if (sp >= 0)

@@ -347,19 +347,7 @@ Test(resume, resume_settings_of_several_strings_are_refused) {
   const char *c = cfg("rs.cfg", "");
   hid_t f = H5Fopen(killed_partial(c, "rs.h5"), H5F_ACC_RDWR, H5P_DEFAULT);
   cr_assert(f >= 0);
-  cr_assert(H5Adelete(f, "resume_settings") >= 0);
-  hsize_t n = 64;
-  hid_t t = H5Tcopy(H5T_C_S1), sp = H5Screate_simple(1, &n, NULL);
-  H5Tset_size(t, 600); /* the length the resume allocates for: one string, not 64 */
-  char *text = malloc(64 * 600);
-  cr_assert_not_null(text);
-  memset(text, 'A', 64 * 600);
-  hid_t a = H5Acreate2(f, "resume_settings", t, sp, H5P_DEFAULT, H5P_DEFAULT);
-  cr_assert(a >= 0 && H5Awrite(a, t, text) >= 0);
-  free(text);
-  H5Aclose(a);
-  H5Sclose(sp);
-  H5Tclose(t);
+  fzt_attr_strings(f, "resume_settings", 64, 600); /* the resume allocates for one string */
   H5Fclose(f);
   expect_resume_refused(c, "rs.h5", "resume_settings");
 }

@@ -166,17 +166,7 @@ Test(zonefile, failure_counts_longer_than_the_reasons_are_not_read) {
 
 Test(zonefile, a_fragzone_version_of_several_strings_is_not_a_fragzone_file) {
   hid_t f = open_rw();
-  cr_assert(H5Adelete(f, "fragzone_version") >= 0);
-  hsize_t n = 40;
-  hid_t t = H5Tcopy(H5T_C_S1), sp = H5Screate_simple(1, &n, NULL);
-  H5Tset_size(t, 64);
-  static char text[40][64];
-  memset(text, 'A', sizeof text);
-  hid_t a = H5Acreate2(f, "fragzone_version", t, sp, H5P_DEFAULT, H5P_DEFAULT);
-  cr_assert(a >= 0 && H5Awrite(a, t, text) >= 0);
-  H5Aclose(a);
-  H5Sclose(sp);
-  H5Tclose(t);
+  fzt_attr_strings(f, "fragzone_version", 40, 64);
   cr_expect_null(fz_zonefile_attr_string(f, "fragzone_version"));
   H5Fclose(f);
   fz_zonefile zf;
@@ -188,18 +178,7 @@ Test(zonefile, a_fragzone_version_of_several_strings_is_not_a_fragzone_file) {
 
 Test(zonefile, a_ground_attribute_of_several_strings_is_absent) {
   hid_t f = open_rw();
-  if (H5Aexists(f, "ground") > 0)
-    cr_assert(H5Adelete(f, "ground") >= 0);
-  hsize_t n = 40;
-  hid_t t = H5Tcopy(H5T_C_S1), sp = H5Screate_simple(1, &n, NULL);
-  H5Tset_size(t, 16); /* each fits the reader's 32 bytes; 40 of them do not */
-  static char text[40][16];
-  memset(text, 'A', sizeof text);
-  hid_t a = H5Acreate2(f, "ground", t, sp, H5P_DEFAULT, H5P_DEFAULT);
-  cr_assert(a >= 0 && H5Awrite(a, t, text) >= 0);
-  H5Aclose(a);
-  H5Sclose(sp);
-  H5Tclose(t);
+  fzt_attr_strings(f, "ground", 40, 16); /* each fits the reader's 32 bytes; 40 of them do not */
   H5Fclose(f);
   fz_zonefile zf;
   read_ok(&zf);
@@ -282,6 +261,21 @@ Test(zonefile, a_metric_list_of_2_to_the_40_numbers_is_not_allocated) {
   fz_zonefile_free(&zf);
 }
 
+/* Where the bytes of s first are in b (n bytes); fails the test when they are not. */
+static size_t find_in(const unsigned char *b, size_t n, const char *s) {
+  const size_t k = strlen(s);
+  size_t at = 0;
+  while (at + k <= n && memcmp(b + at, s, k) != 0)
+    at++;
+  cr_assert(at + k <= n, "no %s in the file", s);
+  return at;
+}
+
+static void write_bytes(const char *path, const unsigned char *b, size_t n) {
+  FILE *f = fopen(path, "wb");
+  cr_assert(f && fwrite(b, 1, n, f) == n && fclose(f) == 0);
+}
+
 /* The file's bytes (malloc'd) into *n. */
 static unsigned char *slurp(const char *path, size_t *n) {
   FILE *f = fopen(path, "rb");
@@ -302,18 +296,14 @@ Test(zonefile, a_flipped_byte_in_the_header_of_an_attribute_is_refused_not_decod
    * in H5Aexists_by_name. fragzone writes the 1.8 format, whose metadata carry checksums. */
   size_t n;
   unsigned char *b = slurp(tmp("zone.h5"), &n);
-  size_t at = 0;
-  while (at + 16 <= n && memcmp(b + at, "fragzone_version", 16) != 0)
-    at++;
-  cr_assert(at + 16 <= n, "no fragzone_version in the file");
+  const size_t at = find_in(b, n, "fragzone_version");
   cr_assert_gt(at, 32);
   int refused = 0;
   for (size_t off = at - 32; off < at + 16; off++) {
     const unsigned char flips[2] = {0xff, 0x80};
     for (int k = 0; k < 2; k++) {
       b[off] ^= flips[k];
-      FILE *f = fopen(tmp("flipped.h5"), "wb");
-      cr_assert(f && fwrite(b, 1, n, f) == n && fclose(f) == 0);
+      write_bytes(tmp("flipped.h5"), b, n);
       b[off] ^= flips[k];
       /* as the user runs it: HDF5's decoding of garbage crashes or not depending on the
        * process's memory, so the program is run, not the reader in this process */
@@ -334,13 +324,8 @@ Test(zonefile, a_damaged_metrics_listing_is_bad_input_exit_2) {
    * half way through the listing */
   size_t n;
   unsigned char *b = slurp(tmp("zone.h5"), &n);
-  size_t at = 0;
-  while (at + 14 <= n && memcmp(b + at, "lethal_area_m2", 14) != 0)
-    at++;
-  cr_assert(at + 14 <= n, "no lethal_area_m2 in the file");
-  b[at + 2] ^= 0xff;
-  FILE *f = fopen(tmp("damaged.h5"), "wb");
-  cr_assert(f && fwrite(b, 1, n, f) == n && fclose(f) == 0);
+  b[find_in(b, n, "lethal_area_m2") + 2] ^= 0xff;
+  write_bytes(tmp("damaged.h5"), b, n);
   free(b);
   run_result r = fzt_run(tmpdir, "report", "damaged.h5", NULL);
   cr_expect_eq(r.status, 2, "exit %d: %s", r.status, r.err);
