@@ -19,6 +19,7 @@
 #include <stdint.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #define ZF_MAX_LIST 65536u        /* elements of a 1-D /metrics list */
@@ -116,17 +117,11 @@ char *fz_zonefile_attr_string(hid_t file, const char *name) {
     return NULL;
   hid_t t = H5Aget_type(a), sp = H5Aget_space(a);
   char *s = NULL;
+  /* fixed-length only: fragzone writes no other, and HDF5 would follow a variable-length
+   * string's heap ID into a global heap that carries no checksum (see read_strings) */
   if (t >= 0 && H5Tget_class(t) == H5T_STRING && fz_zonefile_extent(sp, 0, 1, NULL)) {
     if (H5Tis_variable_str(t) > 0) {
-      hid_t mt = H5Tcopy(H5T_C_S1);
-      char *p = NULL;
-      if (mt >= 0 && H5Tset_size(mt, H5T_VARIABLE) >= 0 && H5Aread(a, mt, &p) >= 0 && p) {
-        if (strlen(p) <= ZF_MAX_STRING)
-          s = strdup(p);
-        H5Dvlen_reclaim(mt, sp, H5P_DEFAULT, &p);
-      }
-      if (mt >= 0)
-        H5Tclose(mt);
+      s = NULL;
     } else {
       /* a fixed-length string: read with its own type, exactly size bytes */
       const size_t size = H5Tget_size(t);
@@ -193,36 +188,106 @@ static void root_attr_string(hid_t file, const char *name, char *buf, size_t siz
   free(s);
 }
 
-#define ZF_MAX_STRING_EACH 65536u /* bytes of one string of a /metrics list */
+#define ZF_MAX_STRING_EACH 65536u    /* bytes of one string of a /metrics list */
+#define ZF_MAX_COLLECTION (1u << 20) /* bytes of a global heap collection (HDF5 writes 4 KiB) */
 
-/* Whether the n variable-length strings of ds have lengths HDF5 may be asked to read. HDF5
- * allocates (and fills) a buffer of each element's length before reading the string, and the
- * lengths are raw data, which carries no checksum: one damaged byte had it allocate 800 MB.
- * So the lengths are read from the file first. On disk each element is a 4-byte little-endian
- * length and a global heap ID, an address of the file's address size and a 4-byte index
- * (HDF5 File Format Specification, "Global Heap ID" in the datatype message's variable-length
- * class); only a contiguous dataset's raw data has an offset to read them at. */
-static int string_lengths_ok(hid_t ds, size_t n) {
+/* A little-endian unsigned integer of k bytes (k <= 8). */
+static uint64_t le(const unsigned char *b, size_t k) {
+  uint64_t v = 0;
+  for (size_t i = k; i-- > 0;)
+    v = v << 8 | b[i];
+  return v;
+}
+
+/* The global heap collection last read (the strings of one dataset share one). */
+typedef struct {
+  uint64_t addr, size;
+  unsigned char *c;
+} heap_cache;
+
+/* Object idx of the global heap collection at addr, its first len bytes into a new string: 1,
+ * or 0 when the collection or the object is not as the format says. A collection (HDF5 File
+ * Format Specification, "Global Heap Collection") is the signature "GCOL", a version (1), 3
+ * reserved bytes and its size (length size L), then objects: index (2 bytes), reference count
+ * (2), reserved (4), object size (L), data padded to 8 bytes; index 0 is the free space. */
+static int heap_string(int fd, heap_cache *hc, uint64_t addr, uint32_t idx, uint32_t len,
+                       size_t lsize, off_t file_size, char **out) {
+  if (len == 0) { /* an empty string has no heap object to read */
+    *out = calloc(1, 1);
+    return *out != NULL;
+  }
+  if (!hc->c || hc->addr != addr) {
+    unsigned char head[16];
+    free(hc->c);
+    hc->c = NULL;
+    if (addr > (uint64_t)file_size ||
+        pread(fd, head, 8 + lsize, (off_t)addr) != (ssize_t)(8 + lsize) ||
+        memcmp(head, "GCOL", 4) != 0 || head[4] != 1)
+      return 0;
+    hc->size = le(head + 8, lsize);
+    if (hc->size < 8 + lsize || hc->size > ZF_MAX_COLLECTION ||
+        addr + hc->size > (uint64_t)file_size || !(hc->c = malloc(hc->size)) ||
+        pread(fd, hc->c, hc->size, (off_t)addr) != (ssize_t)hc->size) {
+      free(hc->c);
+      hc->c = NULL;
+      return 0;
+    }
+    hc->addr = addr;
+  }
+  for (uint64_t at = 8 + lsize; at + 8 + lsize <= hc->size;) {
+    const uint32_t i = (uint32_t)le(hc->c + at, 2);
+    const uint64_t osize = le(hc->c + at + 8, lsize), data = at + 8 + lsize;
+    if (i == 0 || osize > hc->size - data)
+      return 0; /* the free space, or an object beyond the collection: not found */
+    if (i == idx) {
+      if (len > osize || !(*out = malloc((size_t)len + 1)))
+        return 0;
+      memcpy(*out, hc->c + data, len);
+      (*out)[len] = '\0';
+      return 1;
+    }
+    at = data + ((osize + 7) & ~(uint64_t)7);
+  }
+  return 0;
+}
+
+/* Copies of the n variable-length strings of ds, read from the file by fragzone, not by HDF5:
+ * their lengths and heap IDs are raw data and the heap carries no checksum, and HDF5 1.10
+ * trusts both (a damaged length had it allocate and fill 800 MB for one string, a damaged heap
+ * object made it copy past its buffer: a crash). On disk each element is a 4-byte length and a
+ * global heap ID, an address of the file's address size and a 4-byte object index (HDF5 File
+ * Format Specification, "Global Heap ID"); only a contiguous dataset's raw data has an offset
+ * to read them at. Returns 1 when read, 0 when unreadable, -1 out of memory. */
+static int read_strings(hid_t ds, hid_t space, size_t n, char ***out) {
+  (void)space;
+  *out = calloc(n ? n : 1, sizeof **out);
+  if (!*out)
+    return -1;
+  if (n == 0)
+    return 1;
   hid_t dcpl = H5Dget_create_plist(ds), file = H5Iget_file_id(ds);
   hid_t fcpl = file >= 0 ? H5Fget_create_plist(file) : H5I_INVALID_HID;
-  size_t addr_size = 0, len_size = 0;
+  size_t asize = 0, lsize = 0;
   const haddr_t at = H5Dget_offset(ds);
   char path[4096] = "";
   int ok = dcpl >= 0 && H5Pget_layout(dcpl) == H5D_CONTIGUOUS && fcpl >= 0 &&
-           H5Pget_sizes(fcpl, &addr_size, &len_size) >= 0 && addr_size >= 2 && addr_size <= 16 &&
-           at != HADDR_UNDEF && H5Fget_name(file, path, sizeof path) > 0 && path[0];
-  const size_t each = 4 + addr_size + 4;
+           H5Pget_sizes(fcpl, &asize, &lsize) >= 0 && asize >= 2 && asize <= 8 && lsize >= 2 &&
+           lsize <= 8 && at != HADDR_UNDEF && H5Fget_name(file, path, sizeof path) > 0 && path[0];
+  const size_t each = 4 + asize + 4;
   unsigned char *raw = ok ? malloc(n * each) : NULL;
   const int fd = raw ? open(path, O_RDONLY | O_CLOEXEC) : -1;
-  ok = fd >= 0 && pread(fd, raw, n * each, (off_t)at) == (ssize_t)(n * each);
+  struct stat sb;
+  ok = fd >= 0 && fstat(fd, &sb) == 0 && pread(fd, raw, n * each, (off_t)at) == (ssize_t)(n * each);
   uint64_t total = 0;
+  heap_cache hc = {0, 0, NULL};
   for (size_t i = 0; ok && i < n; i++) {
     const unsigned char *e = raw + i * each;
-    const uint32_t len =
-        (uint32_t)e[0] | (uint32_t)e[1] << 8 | (uint32_t)e[2] << 16 | (uint32_t)e[3] << 24;
+    const uint32_t len = (uint32_t)le(e, 4), idx = (uint32_t)le(e + 4 + asize, 4);
     total += len;
-    ok = len <= ZF_MAX_STRING_EACH && total <= ZF_MAX_STRING;
+    ok = len <= ZF_MAX_STRING_EACH && total <= ZF_MAX_STRING &&
+         heap_string(fd, &hc, le(e + 4, asize), idx, len, lsize, sb.st_size, &(*out)[i]);
   }
+  free(hc.c);
   if (fd >= 0)
     close(fd);
   free(raw);
@@ -233,26 +298,6 @@ static int string_lengths_ok(hid_t ds, size_t n) {
   if (dcpl >= 0)
     H5Pclose(dcpl);
   return ok;
-}
-
-/* Copies of n variable-length strings read from ds (NULL elements stay NULL); the HDF5
- * buffers are reclaimed. Returns 1 when read, 0 when unreadable, -1 out of memory. */
-static int read_strings(hid_t ds, hid_t space, size_t n, char ***out) {
-  *out = calloc(n ? n : 1, sizeof **out);
-  char **s = calloc(n ? n : 1, sizeof *s);
-  hid_t mt = H5Tcopy(H5T_C_S1);
-  H5Tset_size(mt, H5T_VARIABLE);
-  int ok = *out && s &&
-           (n == 0 ||
-            (string_lengths_ok(ds, n) && H5Dread(ds, mt, H5S_ALL, H5S_ALL, H5P_DEFAULT, s) >= 0));
-  for (size_t i = 0; ok && i < n; i++)
-    if (s[i] && !((*out)[i] = strdup(s[i])))
-      ok = -1;
-  if (*out && s && ok != 0 && n > 0)
-    H5Dvlen_reclaim(mt, space, H5P_DEFAULT, s);
-  H5Tclose(mt);
-  free(s);
-  return !*out ? -1 : ok;
 }
 
 typedef struct {

@@ -88,8 +88,8 @@ hid_t fz_zonefile_open_dataset(hid_t loc, const char *name);
 /** Attribute name of object obj as a double: 1 when read, 0 when absent, unreadable or not
  *  one number (*v is then untouched). */
 int fz_zonefile_attr_double(hid_t obj, const char *name, double *v);
-/** String attribute name of the root group of file (one fixed or variable-length string of
- *  at most 16 MiB), malloc'd; NULL when absent, not such a string or unreadable. */
+/** String attribute name of the root group of file (one fixed-length string of at most
+ *  16 MiB, as fragzone writes), malloc'd; NULL when absent, not such a string or unreadable. */
 char *fz_zonefile_attr_string(hid_t file, const char *name);
 
 #endif

@@ -95,6 +95,35 @@ static void read_ok(fz_zonefile *zf) {
   cr_assert_eq(st, FZ_OK, "%s", err.msg);
 }
 
+/* Where the bytes of s first are in b (n bytes); fails the test when they are not. */
+static size_t find_in(const unsigned char *b, size_t n, const char *s) {
+  const size_t k = strlen(s);
+  size_t at = 0;
+  while (at + k <= n && memcmp(b + at, s, k) != 0)
+    at++;
+  cr_assert(at + k <= n, "no %s in the file", s);
+  return at;
+}
+
+static void write_bytes(const char *path, const unsigned char *b, size_t n) {
+  FILE *f = fopen(path, "wb");
+  cr_assert(f && fwrite(b, 1, n, f) == n && fclose(f) == 0);
+}
+
+/* The file's bytes (malloc'd) into *n. */
+static unsigned char *slurp(const char *path, size_t *n) {
+  FILE *f = fopen(path, "rb");
+  cr_assert_not_null(f);
+  cr_assert_eq(fseek(f, 0, SEEK_END), 0);
+  *n = (size_t)ftell(f);
+  rewind(f);
+  unsigned char *b = malloc(*n);
+  cr_assert_not_null(b);
+  cr_assert_eq(fread(b, 1, *n, f), *n);
+  fclose(f);
+  return b;
+}
+
 Test(zonefile, a_root_attribute_of_24_numbers_is_absent_not_read_over_its_neighbours) {
   hid_t f = open_rw();
   attr_of_n_doubles(f, "/", "samples", 24);
@@ -187,7 +216,35 @@ Test(zonefile, a_ground_attribute_of_several_strings_is_absent) {
   fz_zonefile_free(&zf);
 }
 
-Test(zonefile, a_variable_length_string_attribute_is_read_as_its_text) {
+Test(zonefile, a_damaged_global_heap_does_not_crash_report) {
+  /* the failure reasons are variable-length strings in a global heap collection ("GCOL"), which
+   * carries no checksum: an object's size set past the collection made HDF5 copy past its
+   * buffer (found by fuzz_report: a segfault) */
+  run_result r =
+      fzt_run(tmpdir, "hazard", "tiny.cfg", "-o", "heap.h5", "--set", "solver.max_steps=20", NULL);
+  cr_assert_eq(r.status, 0, "%s", r.err);
+  run_free(&r);
+  size_t n;
+  unsigned char *b = slurp(tmp("heap.h5"), &n);
+  const size_t at = find_in(b, n, "GCOL");
+  /* the collection's first object: index (2), references (2), reserved (4), size (8) */
+  cr_assert(at + 32 <= n);
+  memset(b + at + 16 + 8, 0x7f, 8);
+  write_bytes(tmp("heap.h5"), b, n);
+  free(b);
+  r = fzt_run(tmpdir, "report", "heap.h5", NULL);
+  cr_expect(r.status == 0 || r.status == 2, "exit %d: %s", r.status, r.err);
+  run_free(&r);
+  fz_zonefile zf;
+  fz_error err;
+  cr_assert_eq(fz_zonefile_read(tmp("heap.h5"), &zf, &err), FZ_OK, "%s", err.msg);
+  cr_expect_eq(zf.n_failures, 0, "reasons read from a damaged heap");
+  fz_zonefile_free(&zf);
+}
+
+Test(zonefile, a_variable_length_string_attribute_is_not_read) {
+  /* fragzone writes fixed-length strings; a variable-length one would have HDF5 follow its
+   * heap ID into an unchecked global heap */
   hid_t f = open_rw();
   hid_t t = H5Tcopy(H5T_C_S1), sp = H5Screate(H5S_SCALAR);
   H5Tset_size(t, H5T_VARIABLE);
@@ -197,9 +254,7 @@ Test(zonefile, a_variable_length_string_attribute_is_read_as_its_text) {
   H5Aclose(a);
   H5Sclose(sp);
   H5Tclose(t);
-  char *s = fz_zonefile_attr_string(f, "vl_note");
-  cr_expect(s && strcmp(s, text) == 0, "read '%s'", s ? s : "(null)");
-  free(s);
+  cr_expect_null(fz_zonefile_attr_string(f, "vl_note"));
   H5Fclose(f);
 }
 
@@ -259,35 +314,6 @@ Test(zonefile, a_metric_list_of_2_to_the_40_numbers_is_not_allocated) {
   cr_assert_not_null(m);
   cr_expect_eq(m->kind, FZ_ZF_OTHER);
   fz_zonefile_free(&zf);
-}
-
-/* Where the bytes of s first are in b (n bytes); fails the test when they are not. */
-static size_t find_in(const unsigned char *b, size_t n, const char *s) {
-  const size_t k = strlen(s);
-  size_t at = 0;
-  while (at + k <= n && memcmp(b + at, s, k) != 0)
-    at++;
-  cr_assert(at + k <= n, "no %s in the file", s);
-  return at;
-}
-
-static void write_bytes(const char *path, const unsigned char *b, size_t n) {
-  FILE *f = fopen(path, "wb");
-  cr_assert(f && fwrite(b, 1, n, f) == n && fclose(f) == 0);
-}
-
-/* The file's bytes (malloc'd) into *n. */
-static unsigned char *slurp(const char *path, size_t *n) {
-  FILE *f = fopen(path, "rb");
-  cr_assert_not_null(f);
-  cr_assert_eq(fseek(f, 0, SEEK_END), 0);
-  *n = (size_t)ftell(f);
-  rewind(f);
-  unsigned char *b = malloc(*n);
-  cr_assert_not_null(b);
-  cr_assert_eq(fread(b, 1, *n, f), *n);
-  fclose(f);
-  return b;
 }
 
 Test(zonefile, a_flipped_byte_in_the_header_of_an_attribute_is_refused_not_decoded) {
