@@ -216,14 +216,20 @@ Test(zonefile, a_ground_attribute_of_several_strings_is_absent) {
   fz_zonefile_free(&zf);
 }
 
+/* A tiny hazard run whose flights all fail (20 solver steps at most), so that the file holds
+ * the failure reasons: variable-length strings in a global heap collection. */
+static void run_with_failures(const char *out) {
+  run_result r =
+      fzt_run(tmpdir, "hazard", "tiny.cfg", "-o", out, "--set", "solver.max_steps=20", NULL);
+  cr_assert_eq(r.status, 0, "%s", r.err);
+  run_free(&r);
+}
+
 Test(zonefile, a_damaged_global_heap_does_not_crash_report) {
   /* the failure reasons are variable-length strings in a global heap collection ("GCOL"), which
    * carries no checksum: an object's size set past the collection made HDF5 copy past its
    * buffer (found by fuzz_report: a segfault) */
-  run_result r =
-      fzt_run(tmpdir, "hazard", "tiny.cfg", "-o", "heap.h5", "--set", "solver.max_steps=20", NULL);
-  cr_assert_eq(r.status, 0, "%s", r.err);
-  run_free(&r);
+  run_with_failures("heap.h5");
   size_t n;
   unsigned char *b = slurp(tmp("heap.h5"), &n);
   const size_t at = find_in(b, n, "GCOL");
@@ -232,7 +238,7 @@ Test(zonefile, a_damaged_global_heap_does_not_crash_report) {
   memset(b + at + 16 + 8, 0x7f, 8);
   write_bytes(tmp("heap.h5"), b, n);
   free(b);
-  r = fzt_run(tmpdir, "report", "heap.h5", NULL);
+  run_result r = fzt_run(tmpdir, "report", "heap.h5", NULL);
   cr_expect(r.status == 0 || r.status == 2, "exit %d: %s", r.status, r.err);
   run_free(&r);
   fz_zonefile zf;
@@ -362,10 +368,7 @@ Test(zonefile, a_damaged_metrics_listing_is_bad_input_exit_2) {
 Test(zonefile, a_damaged_string_length_does_not_make_report_allocate_it) {
   /* a failure reason's length (raw data, no checksum) set to 800 MB: HDF5 allocated and filled
    * a buffer of that size (833 MB peak) before the read failed */
-  run_result r =
-      fzt_run(tmpdir, "hazard", "tiny.cfg", "-o", "fail.h5", "--set", "solver.max_steps=20", NULL);
-  cr_assert_eq(r.status, 0, "%s", r.err);
-  run_free(&r);
+  run_with_failures("fail.h5");
   hid_t f = H5Fopen(tmp("fail.h5"), H5F_ACC_RDONLY, H5P_DEFAULT);
   hid_t ds = H5Dopen2(f, "/metrics/failure_reasons", H5P_DEFAULT);
   const haddr_t at = H5Dget_offset(ds);
