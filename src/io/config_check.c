@@ -118,7 +118,7 @@ static fz_status check_number(const fz_config *c, const fz_cfg_key *k, const con
     return fz_error_set(err, FZ_EINPUT, "%s: %s: must be %s, not %s", where, label, expect,
                         type_phrase(s));
   }
-  /* an integer literal is read at 64 bits (config.c widens the ones libconfig would wrap) and
+  /* an integer literal is read at 64 bits (config_read.c widens the ones libconfig would wrap) and
    * compared as read; the message quotes the number as the user wrote it */
   const int t = config_setting_type(s);
   const double x =

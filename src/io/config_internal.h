@@ -1,8 +1,10 @@
 /*
  * config_internal.h -- what the parts of the scenario reader share: the parsed tree
- * (struct fz_config) and the lookups in its schema tables. config.c reads, overrides and
- * answers the accessors, config_check.c checks the tree against the schema, build_flight.c
- * reads the flight's physics structs; nothing outside src/io includes this header.
+ * (struct fz_config) and the lookups in its schema tables. config.c loads, overrides and
+ * answers the accessors, config_read.c reads the text libconfig parses (@include, 64-bit
+ * integers), config_resolved.c writes values back as text, config_check.c checks the tree
+ * against the schema, build_flight.c reads the flight's physics structs; nothing outside
+ * src/io includes this header.
  */
 #ifndef FZ_CONFIG_INTERNAL_H
 #define FZ_CONFIG_INTERNAL_H
@@ -23,7 +25,7 @@ typedef struct {
 } origin_entry;
 
 /* Where a line of the text libconfig parsed came from: the config or one of its @includes
- * (config.c expands them itself), file an index into fz_config.files. */
+ * (config_read.c expands them itself), file an index into fz_config.files. */
 typedef struct {
   int file, line;
 } line_origin;
@@ -45,6 +47,14 @@ struct fz_config {
   int n_origins;
 };
 
+/** A malloc'd copy of s, or NULL. */
+char *fz_cfg_dup_str(const char *s);
+/** Read path ("-": standard input) and its @includes into one text (*out, malloc'd),
+ *  recording each line's file and line in c->files and c->lines. */
+fz_status fz_cfg_read_config_text(fz_config *c, const char *path, char **out, fz_error *err);
+/** A copy of in (malloc'd, or NULL) in which every integer literal beyond 32 bits carries
+ *  the suffix L, and one beyond 64 bits is a real; lines unchanged. */
+char *fz_cfg_widen_integers(const char *in);
 /** The schema key of path ("segments.[2].x0" is looked up as "segments.x0"), or NULL. */
 const fz_cfg_key *fz_cfg_find_key(const fz_config *c, const char *path);
 /** Length of the group part of "group.key". */
