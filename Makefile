@@ -14,7 +14,7 @@ CC      ?= cc
 ifeq ($(CC),cc)
 CC      := gcc
 endif
-PKGS    := hdf5-serial libconfig jansson
+PKGS    := hdf5-serial libconfig jansson proj
 PKG_CFLAGS := $(shell pkg-config --cflags $(PKGS) 2>/dev/null)
 PKG_LIBS   := $(shell pkg-config --libs $(PKGS) 2>/dev/null) -lhdf5_hl
 SUN_LIBS   := -lsundials_cvode -lsundials_nvecserial -lsundials_sunnonlinsolfixedpoint

@@ -23,6 +23,7 @@ void fz_scenario_free(fz_scenario *sc) {
   }
   free(sc->inputs);
   sc->inputs = NULL;
+  fz_site_free(&sc->site);
 }
 
 /* "where: message" at the first given key of keys (or the last entry, a group). */
@@ -232,6 +233,8 @@ fz_status fz_scenario_build(const fz_config *c, fz_scenario *sc, fz_error *err) 
   fz_config_get_vec(c, "munition.burst", m->burst, 3, &n);
   m->elevation = get_real(c, "munition.elevation_deg", 0) * deg2rad;
   m->azimuth = get_real(c, "munition.azimuth_deg", 0) * deg2rad;
+  if ((st = fz_site_build(c, &sc->site, &m->azimuth, err)) != FZ_OK) /* site.bearing_deg */
+    return st;
   fz_config_get_vec(c, "munition.velocity", m->velocity, 3, &n);
   m->initiation = choice(c, "munition.initiation", "nose", "base") ? FZ_INIT_BASE : FZ_INIT_NOSE;
   if ((st = build_explosive(c, &m->explosive, err)) != FZ_OK)

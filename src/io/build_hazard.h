@@ -7,6 +7,7 @@
 
 #include "config.h"
 #include "fz_hazard.h"
+#include "site.h"
 
 #include <stdint.h>
 
@@ -21,6 +22,7 @@ typedef struct {
   fz_farm_opts farm;
   uint64_t seed;
   int fragments_table;
+  fz_site site; /* where it is on the map (site.h); site.set = 0 without */
   char *inputs; /* the mass tables read (infile.h, fz_infile_note lines; malloc'd), or NULL */
 } fz_scenario;
 

@@ -11,10 +11,13 @@
  *                     ke_max, samples  (2-D: ny x nx)
  *   /grids/polar      r_edges, phi_edges, density_all, density_hazard (+ _se),
  *                     flux_target_all, flux_target_hazard, p_hit  (2-D: n_r x n_phi)
+ *                     x, y, r, phi: cell centres, HDF5 dimension scales of the grids
  *   /profiles         r, r_edges, density_all(_se), density_hazard(_se),
  *                     flux_target_all(_se), flux_target_hazard(_se), p_hit(_se)
  *   /metrics          one scalar dataset per metric, attributes se (NaN: none) and,
  *                     for distances, beyond_grid; failure_reasons, failure_counts
+ *   /site             the map: CRS (crs, crs_wkt), local_to_map and the rest of site.h
+ *                     (attributes; only with a site group)
  *   /segments         one row per segment (parallel 1-D datasets)
  *   /fragments        one row per flight (simulation.fragments_table or --fragments)
  */
@@ -49,6 +52,9 @@ void fz_frag_rows_free(fz_frag_rows *r);
 void fz_frag_rows_add(fz_frag_rows *r, const fz_farm_flight *f);
 /** The columns' data in fz_frag_cols order, for fz_h5s_append. */
 void fz_frag_rows_columns(const fz_frag_rows *r, const void *cols[FZ_FRAG_COLS]);
+
+/** The grids' cell centres as HDF5 dimension scales with CF attributes (zone_cf.c). */
+fz_status fz_zone_cf_write(hid_t f, const fz_zone_output *z, const fz_site *site, fz_error *err);
 
 /** The final datasets and root attributes into the (finished) partial file f. */
 fz_status fz_zonefile_write(hid_t f, const fz_scenario *sc, const fz_sampler *smp,
