@@ -17,6 +17,10 @@ endif
 PKGS    := hdf5-serial libconfig jansson proj
 PKG_CFLAGS := $(shell pkg-config --cflags $(PKGS) 2>/dev/null)
 PKG_LIBS   := $(shell pkg-config --libs $(PKGS) 2>/dev/null) -lhdf5_hl
+# GDAL links only fragzone-export and the tests (src/cli/cmd_export.c says why); its headers
+# as system headers (ogr_core.h's enumerators pass int, which -pedantic refuses)
+PKG_CFLAGS += $(patsubst -I%,-isystem %,$(shell pkg-config --cflags gdal 2>/dev/null))
+GIS_LIBS   := $(shell pkg-config --libs gdal 2>/dev/null)
 SUN_LIBS   := -lsundials_cvode -lsundials_nvecserial -lsundials_sunnonlinsolfixedpoint
 
 # src/ holds one folder per layer (physics, hazard, io, cli); each is on the include path,
@@ -72,7 +76,7 @@ LIB_OUT := lib/libfragzone-mpi.a
 endif
 # ---- end of MPI ----
 
-LIB_SRC := $(filter-out src/cli/main.c,$(wildcard src/*/*.c))
+LIB_SRC := $(filter-out src/cli/main.c src/cli/main_export.c,$(wildcard src/*/*.c))
 LIB_OBJ := $(patsubst src/%.c,$(BUILD)/src/%.o,$(LIB_SRC))
 LIB     := $(BUILD)/libfragzone.a
 # tests/<layer>/test_*.c, one Criterion binary; tests/fuzz/ holds the fuzz harnesses
@@ -92,10 +96,13 @@ PROG    := $(BUILD)/fragzone
 else
 PROG    := bin/fragzone
 endif
+# `fragzone export` runs the program fragzone-export beside fragzone (not built with MPI=1:
+# the serial build's serves bin/fragzone-mpi too)
+EXPORT_PROG := $(if $(filter 1,$(MPI)),,$(dir $(PROG))fragzone-export)
 
 .PHONY: all test lint format bench validate validate-plots demo paper deps clean check-symbols
 
-all: $(LIB) $(PROG)
+all: $(LIB) $(PROG) $(EXPORT_PROG)
 	@mkdir -p lib && cp $(LIB) $(LIB_OUT)
 
 $(BUILD)/src/%.o: src/%.c $(SRC_HDR)
@@ -124,14 +131,18 @@ $(PROG): $(BUILD)/src/cli/main.o $(LIB)
 	@mkdir -p $(dir $@)
 	$(CC) $< -o $@ $(LDFLAGS) $(LIB) $(LDLIBS)
 
+$(EXPORT_PROG): $(BUILD)/src/cli/main_export.o $(LIB)
+	@mkdir -p $(dir $@)
+	$(CC) $< -o $@ $(LDFLAGS) $(LIB) $(GIS_LIBS) $(LDLIBS)
+
 $(TEST_BIN): $(TEST_OBJ) $(VAL_OBJ) $(LIB)
-	$(CC) $(TEST_OBJ) $(VAL_OBJ) -o $@ $(LDFLAGS) $(LIB) $(LDLIBS) $(shell pkg-config --libs criterion)
+	$(CC) $(TEST_OBJ) $(VAL_OBJ) -o $@ $(LDFLAGS) $(LIB) $(GIS_LIBS) $(LDLIBS) $(shell pkg-config --libs criterion)
 
 $(VAL_BIN): $(BUILD)/validate/main.o $(VAL_OBJ) $(LIB)
 	$(CC) $(BUILD)/validate/main.o $(VAL_OBJ) -o $@ $(LDFLAGS) $(LIB) $(LDLIBS)
 
 # Tests find the program and the data through these variables.
-test: $(PROG) $(TEST_BIN)
+test: $(PROG) $(EXPORT_PROG) $(TEST_BIN)
 	FZ_PROG=$(abspath $(PROG)) FZ_ROOT=$(CURDIR) $(TEST_BIN) --jobs 2 $(TESTFLAGS)
 
 check-symbols: $(LIB)

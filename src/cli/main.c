@@ -3,8 +3,11 @@
  */
 #include "cli.h"
 
+#include <errno.h>
+#include <limits.h>
 #include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 
 static const char usage[] =
     "usage: fragzone [--help] [--version] COMMAND [ARGS]\n"
@@ -17,9 +20,31 @@ static const char usage[] =
     "  aero                aerodynamic force and moment for one state, as JSON\n"
     "  hazard CONFIG       Monte Carlo danger zone of a whole munition (HDF5 grids, metrics)\n"
     "  report ZONE.h5      the metrics of a finished hazard run, with standard errors\n"
+    "  export ZONE.h5      the zone on the map: GeoTIFF, GeoJSON, KML, GeoPackage\n"
     "\n"
     "'fragzone COMMAND --help' explains each. Config keys: docs/config.md.\n"
     "Exit status: 0 success, 2 bad usage or input, 1 runtime failure.\n";
+
+/* `fragzone export`: the program fragzone-export in this program's directory (cmd_export.c
+ * says why it is one of its own), with the same arguments. */
+static int run_export(char **argv) {
+  char self[PATH_MAX], prog[PATH_MAX + 32];
+  const ssize_t n = readlink("/proc/self/exe", self, sizeof self - 1);
+  if (n <= 0) {
+    fprintf(stderr, "fragzone export: cannot find this program's directory: %s\n", strerror(errno));
+    return FZ_EXIT_RUNTIME;
+  }
+  self[n] = '\0';
+  char *slash = strrchr(self, '/');
+  if (slash)
+    *slash = '\0';
+  snprintf(prog, sizeof prog, "%s/fragzone-export", self);
+  argv[0] = prog;
+  execv(prog, argv);
+  fprintf(stderr, "fragzone export: cannot run %s: %s (it is built with fragzone by make)\n", prog,
+          strerror(errno));
+  return FZ_EXIT_RUNTIME;
+}
 
 int main(int argc, char **argv) {
   if (argc < 2) {
@@ -39,6 +64,8 @@ int main(int argc, char **argv) {
     return fz_cmd_aero(argc - 1, argv + 1);
   if (strcmp(cmd, "report") == 0)
     return fz_cmd_report(argc - 1, argv + 1);
+  if (strcmp(cmd, "export") == 0)
+    return run_export(argv + 1);
   if (strcmp(cmd, "trajectory") == 0 || strcmp(cmd, "sweep") == 0 || strcmp(cmd, "hazard") == 0) {
     char *line = fz_cli_join(argc, argv);
     if (!line) {
@@ -52,7 +79,8 @@ int main(int argc, char **argv) {
     return rc;
   }
   fprintf(stderr,
-          "fragzone: unknown command '%s' (commands: trajectory, sweep, hazard, report, aero; see "
+          "fragzone: unknown command '%s' (commands: trajectory, sweep, hazard, report, export, "
+          "aero; see "
           "'fragzone --help')\n",
           cmd);
   return FZ_EXIT_USAGE;

@@ -110,9 +110,13 @@ int fz_zonefile_attr_double(hid_t obj, const char *name, double *v) {
 }
 
 char *fz_zonefile_attr_string(hid_t file, const char *name) {
-  if (H5Aexists_by_name(file, "/", name, H5P_DEFAULT) <= 0)
+  return fz_zonefile_obj_string(file, "/", name);
+}
+
+char *fz_zonefile_obj_string(hid_t file, const char *obj, const char *name) {
+  if (H5Aexists_by_name(file, obj, name, H5P_DEFAULT) <= 0)
     return NULL;
-  hid_t a = H5Aopen_by_name(file, "/", name, H5P_DEFAULT, H5P_DEFAULT);
+  hid_t a = H5Aopen_by_name(file, obj, name, H5P_DEFAULT, H5P_DEFAULT);
   if (a < 0)
     return NULL;
   hid_t t = H5Aget_type(a), sp = H5Aget_space(a);
@@ -421,8 +425,8 @@ static int metric_order(const void *a, const void *b) {
   return strcmp(((const fz_zf_metric *)a)->name, ((const fz_zf_metric *)b)->name);
 }
 
-fz_status fz_zonefile_read(const char *path, fz_zonefile *zf, fz_error *err) {
-  memset(zf, 0, sizeof *zf);
+fz_status fz_zonefile_open(const char *path, hid_t *out, fz_error *err) {
+  *out = H5I_INVALID_HID;
   fz_zonefile_distrust();
   fz_status st = fz_infile_check_regular(path, "zone file", err); /* a FIFO would block */
   if (st != FZ_OK)
@@ -448,6 +452,16 @@ fz_status fz_zonefile_read(const char *path, fz_zonefile *zf, fz_error *err) {
                         "or no /metrics group; made by 'fragzone hazard'?)",
                         path);
   }
+  *out = file;
+  return FZ_OK;
+}
+
+fz_status fz_zonefile_read(const char *path, fz_zonefile *zf, fz_error *err) {
+  memset(zf, 0, sizeof *zf);
+  hid_t file;
+  fz_status st = fz_zonefile_open(path, &file, err);
+  if (st != FZ_OK)
+    return st;
   hid_t g = H5Gopen2(file, "metrics", H5P_DEFAULT);
   if (g < 0) {
     H5Fclose(file);
@@ -509,4 +523,140 @@ void fz_zonefile_free(fz_zonefile *zf) {
   free(zf->failure_reasons);
   free(zf->failure_counts);
   memset(zf, 0, sizeof *zf);
+}
+
+/* Group name under loc when it is a hard link to a group, else H5I_INVALID_HID. */
+static hid_t open_group(hid_t loc, const char *name) {
+  H5L_info_t li;
+  H5O_info_t oi;
+  if (H5Lexists(loc, name, H5P_DEFAULT) <= 0 || H5Lget_info(loc, name, &li, H5P_DEFAULT) < 0 ||
+      li.type != H5L_TYPE_HARD ||
+      H5Oget_info_by_name2(loc, name, &oi, H5O_INFO_BASIC, H5P_DEFAULT) < 0 ||
+      oi.type != H5O_TYPE_GROUP)
+    return H5I_INVALID_HID;
+  return H5Gopen2(loc, name, H5P_DEFAULT);
+}
+
+fz_status fz_zonefile_grid(hid_t file, const char *path, const char *group, const char *name,
+                           size_t max, fz_zf_grid *g, fz_error *err) {
+  memset(g, 0, sizeof *g);
+  hid_t grp = open_group(file, group);
+  hid_t ds = grp >= 0 ? fz_zonefile_open_dataset(grp, name) : H5I_INVALID_HID;
+  hid_t t = ds >= 0 ? H5Dget_type(ds) : H5I_INVALID_HID;
+  hid_t sp = ds >= 0 ? H5Dget_space(ds) : H5I_INVALID_HID;
+  hsize_t d[2] = {0, 1};
+  const int rank =
+      sp >= 0 && H5Sget_simple_extent_type(sp) == H5S_SIMPLE ? H5Sget_simple_extent_ndims(sp) : 0;
+  int ok = fz_zonefile_numeric_type(t) && (rank == 1 || rank == 2) &&
+           H5Sget_simple_extent_dims(sp, d, NULL) == rank && d[0] > 0 && d[1] > 0 && d[0] <= max &&
+           d[1] <= max / d[0]; /* ndims first: d holds two */
+  if (ok) {
+    g->rows = (size_t)d[0];
+    g->cols = (size_t)d[1];
+    g->v = malloc(g->rows * g->cols * sizeof *g->v);
+    ok = g->v && H5Dread(ds, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, g->v) >= 0;
+  }
+  fz_status st = FZ_OK;
+  if (!ok) {
+    st = g->rows && !g->v
+             ? fz_error_set(err, FZ_ENOMEM, "%s: out of memory reading /%s/%s", path, group, name)
+             : fz_error_set(err, FZ_EINPUT,
+                            "%s: /%s/%s is missing, unreadable or not a grid of "
+                            "numbers of at most %zu values (a damaged zone file?)",
+                            path, group, name, max);
+    fz_zf_grid_free(g);
+  }
+  for (size_t i = 0; st == FZ_OK && i < g->rows * g->cols; i++)
+    if (!isfinite(g->v[i])) {
+      st = fz_error_set(err, FZ_EINPUT, "%s: /%s/%s[%zu] = %g: not a finite number", path, group,
+                        name, i, g->v[i]);
+      fz_zf_grid_free(g);
+    }
+  if (sp >= 0)
+    H5Sclose(sp);
+  if (t >= 0)
+    H5Tclose(t);
+  if (ds >= 0)
+    H5Dclose(ds);
+  if (grp >= 0)
+    H5Gclose(grp);
+  return st;
+}
+
+void fz_zf_grid_free(fz_zf_grid *g) {
+  free(g->v);
+  memset(g, 0, sizeof *g);
+}
+
+/* Attribute name of obj as n numbers (exactly n). */
+static int attr_doubles(hid_t obj, const char *name, double *v, size_t n) {
+  if (H5Aexists(obj, name) <= 0)
+    return 0;
+  hid_t a = H5Aopen(obj, name, H5P_DEFAULT);
+  if (a < 0)
+    return 0;
+  hid_t t = H5Aget_type(a), sp = H5Aget_space(a);
+  hsize_t got = 0;
+  const int ok = fz_zonefile_numeric_type(t) && fz_zonefile_extent(sp, 1, n, &got) && got == n &&
+                 H5Aread(a, H5T_NATIVE_DOUBLE, v) >= 0;
+  if (sp >= 0)
+    H5Sclose(sp);
+  if (t >= 0)
+    H5Tclose(t);
+  H5Aclose(a);
+  return ok;
+}
+
+fz_status fz_zonefile_site(hid_t file, const char *path, fz_zf_site *s, fz_error *err) {
+  memset(s, 0, sizeof *s);
+  hid_t g = open_group(file, "site");
+  if (g < 0)
+    return FZ_OK; /* no site: s->set = 0 */
+  const struct {
+    const char *name;
+    double *v;
+    int need;
+  } a[] = {
+      {"latitude_deg", &s->lat_deg, 1},      {"longitude_deg", &s->lon_deg, 1},
+      {"easting_m", &s->easting, 1},         {"northing_m", &s->northing, 1},
+      {"burst_x_m", &s->burst[0], 1},        {"burst_y_m", &s->burst[1], 1},
+      {"bearing_deg", &s->bearing_deg, 0},   {"grid_convergence_deg", &s->convergence_deg, 0},
+      {"scale_factor", &s->scale_factor, 0}, {"ground_height_m", &s->ground_height_m, 0},
+  };
+  const char *bad = NULL;
+  for (size_t i = 0; i < sizeof a / sizeof a[0]; i++) {
+    *a[i].v = NAN;
+    if ((!fz_zonefile_attr_double(g, a[i].name, a[i].v) || !isfinite(*a[i].v)) && a[i].need && !bad)
+      bad = a[i].name;
+  }
+  if (!bad &&
+      !(attr_doubles(g, "local_to_map", s->local_to_map, 6) && isfinite(s->local_to_map[0]) &&
+        isfinite(s->local_to_map[3]) && s->local_to_map[1] == 1 && s->local_to_map[2] == 0 &&
+        s->local_to_map[4] == 0 && s->local_to_map[5] == 1))
+    bad = "local_to_map";
+  H5Gclose(g);
+  char *crs = bad ? NULL : fz_zonefile_obj_string(file, "site", "crs");
+  s->wkt = bad || !crs ? NULL : fz_zonefile_obj_string(file, "site", "crs_wkt");
+  if (!bad && (!crs || strlen(crs) >= sizeof s->crs))
+    bad = "crs";
+  else if (!bad && (!s->wkt || !s->wkt[0]))
+    bad = "crs_wkt";
+  if (!bad)
+    snprintf(s->crs, sizeof s->crs, "%s", crs);
+  free(crs);
+  if (bad) {
+    fz_zf_site_free(s);
+    return fz_error_set(err, FZ_EINPUT,
+                        "%s: /site attribute %s is missing or not as fragzone writes it (a "
+                        "translation local_to_map [t0, 1, 0, t3, 0, 1], finite coordinates, a CRS "
+                        "name and WKT)",
+                        path, bad);
+  }
+  s->set = 1;
+  return FZ_OK;
+}
+
+void fz_zf_site_free(fz_zf_site *s) {
+  free(s->wkt);
+  memset(s, 0, sizeof *s);
 }

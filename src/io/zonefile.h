@@ -69,6 +69,38 @@ typedef struct {
 fz_status fz_zonefile_read(const char *path, fz_zonefile *zf, fz_error *err);
 void fz_zonefile_free(fz_zonefile *zf);
 
+/** Open path read-only after the checks of fz_zonefile_read (a regular, readable HDF5 file
+ *  with a fragzone_version attribute and a /metrics group); *file for H5Fclose. */
+fz_status fz_zonefile_open(const char *path, hid_t *file, fz_error *err);
+
+/** A grid read back: rows x cols numbers (a 1-D dataset: cols = 1), row-major. */
+typedef struct {
+  size_t rows, cols;
+  double *v;
+} fz_zf_grid;
+
+/** Dataset group/name of file ("grids/cartesian", "density_hazard") as a 1-D or 2-D grid of
+ *  finite numbers of at most max values; FZ_EINPUT naming path and the dataset when it is
+ *  missing, of another shape or holds a non-finite value. Free with fz_zf_grid_free. */
+fz_status fz_zonefile_grid(hid_t file, const char *path, const char *group, const char *name,
+                           size_t max, fz_zf_grid *g, fz_error *err);
+void fz_zf_grid_free(fz_zf_grid *g);
+
+/** The /site group read back (site.h writes it); set = 0 when the file has none. */
+typedef struct {
+  int set;
+  char crs[64];
+  char *wkt; /**< malloc'd */
+  double lat_deg, lon_deg, easting, northing, burst[2];
+  double bearing_deg, convergence_deg, scale_factor, ground_height_m; /**< NaN: not given */
+  double local_to_map[6]; /**< E = t0 + t1 x + t2 y, N = t3 + t4 x + t5 y */
+} fz_zf_site;
+
+/** Read /site of file; FZ_EINPUT naming path and the attribute when the group is there but
+ *  an attribute is missing or not as written. Free with fz_zf_site_free. */
+fz_status fz_zonefile_site(hid_t file, const char *path, fz_zf_site *s, fz_error *err);
+void fz_zf_site_free(fz_zf_site *s);
+
 /* Checked readers of untrusted HDF5 files: the zone file and the partial file (h5stream.c's
  * resume). */
 
@@ -91,5 +123,7 @@ int fz_zonefile_attr_double(hid_t obj, const char *name, double *v);
 /** String attribute name of the root group of file (one fixed-length string of at most
  *  16 MiB, as fragzone writes), malloc'd; NULL when absent, not such a string or unreadable. */
 char *fz_zonefile_attr_string(hid_t file, const char *name);
+/** The same for an attribute of the object obj ("/site") of file. */
+char *fz_zonefile_obj_string(hid_t file, const char *obj, const char *name);
 
 #endif

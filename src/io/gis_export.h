@@ -1,0 +1,20 @@
+/*
+ * gis_export.h -- a zone file on the map (`fragzone export`, docs/gis.md sec. 3): GeoTIFFs of
+ * the grids in the site's CRS, north up, and the criterion lines as polygons in GeoJSON, KML
+ * and a GeoPackage, all written with GDAL/OGR. The zone file is read through zonefile.h.
+ */
+#ifndef FZ_GIS_EXPORT_H
+#define FZ_GIS_EXPORT_H
+
+#include "fragzone.h"
+
+/** Vertices of a circle's polygon (its area is (n/2) R^2 sin(2 pi / n), within
+ *  (2 pi / n)^2 / 6 = 5.1e-5 of pi R^2 below). */
+#define FZ_GIS_CIRCLE_VERTICES 360
+
+/** Write the exports of zone file path into directory dir (made if missing, one level).
+ *  FZ_EINPUT for a zone file without a site, damaged or not fragzone's (nothing written),
+ *  FZ_EIO when a file cannot be written (none of the files is left under its name). */
+fz_status fz_gis_export(const char *path, const char *dir, fz_error *err);
+
+#endif
