@@ -262,7 +262,8 @@ $(BUILD)/tests/io/test_fuzz_replay.o: $(wildcard tests/fuzz/*.c tests/fuzz/*.h) 
 
 # ---- memcheck ----
 # make memcheck  valgrind memcheck of the release program (-O2 -g) on the paper fragment's full
-#   trajectory (HDF5 + CSV + JSON) and a tiny hazard run (8 flights, 1 thread, /fragments).
+#   trajectory (HDF5 + CSV + JSON), a tiny hazard run (8 flights, 1 thread, /fragments) and
+#   fragzone-export of one with a site.
 #   Any memory error and any leak of any kind, even "still reachable", fails the target; the
 #   only exceptions are the library-internal blocks of libgomp and thread-safe HDF5 named in
 #   tests/valgrind.supp. About 15 s. Not with SAN=1 (valgrind cannot run ASan binaries).
@@ -270,7 +271,7 @@ MEMCHECK_DIR := build/memcheck
 VALGRIND     := valgrind --quiet --leak-check=full --show-leak-kinds=all --errors-for-leak-kinds=all \
                 --error-exitcode=1 --suppressions=tests/valgrind.supp
 .PHONY: memcheck
-memcheck: $(PROG)
+memcheck: $(PROG) $(EXPORT_PROG)
 	@if [ "$(SAN)" = 1 ]; then echo "make memcheck: run it without SAN=1"; exit 1; fi
 	@command -v valgrind >/dev/null 2>&1 || { echo "make memcheck: valgrind not found" \
 	  "(apt-get install valgrind)"; exit 1; }
@@ -279,6 +280,9 @@ memcheck: $(PROG)
 	  --csv $(MEMCHECK_DIR)/trajectory.csv --json > /dev/null
 	$(VALGRIND) $(PROG) hazard configs/demo.cfg --set simulation.samples=4 \
 	  --set fragments.strata=2 --threads 1 --fragments --json -o $(MEMCHECK_DIR)/hazard.h5 > /dev/null
+	$(PROG) hazard configs/demo.cfg --set simulation.samples=4 --set fragments.strata=2 --threads 1 \
+	  --set 'site.lat_lon_deg=[45.0,17.0]' -o $(MEMCHECK_DIR)/site.h5 > /dev/null
+	$(VALGRIND) $(EXPORT_PROG) $(MEMCHECK_DIR)/site.h5 --dir $(MEMCHECK_DIR)/export > /dev/null
 	@echo "memcheck: no memory errors, no leaks"
 # ---- end of memcheck ----
 

@@ -4,6 +4,11 @@
  */
 #include "cli.h"
 
+#include <gdal.h>
+
 int main(int argc, char **argv) {
-  return fz_cmd_export(argc, argv);
+  const int rc = fz_cmd_export(argc, argv);
+  /* GDAL's drivers and CRS caches, freed so that valgrind's memcheck sees no block left */
+  GDALDestroy();
+  return rc;
 }
