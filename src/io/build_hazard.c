@@ -352,6 +352,8 @@ fz_status fz_scenario_build(const fz_config *c, fz_scenario *sc, fz_error *err) 
   if ((st = fz_config_build_atmosphere(c, &fa->atm, err)) != FZ_OK ||
       (st = fz_config_build_flight_opts(c, &fa->flight, err)) != FZ_OK)
     return st;
+  if ((st = fz_site_atmosphere(c, &sc->site, &fa->atm, err)) != FZ_OK)
+    return st;
   /* A hazard study needs the statistics of many chaotic launch transients, not each flight to
    * 1e-6: with rtol 1e-3 and atol_q 2e-5 the 155 mm metrics stay within 0.15 standard errors of
    * a tight reference (rtol 1e-10, 16 x 32 rule, same seed) at 10 times the speed; atol_q 1e-4

@@ -560,12 +560,12 @@ const fz_cfg_key fz_cfg_schema_hazard[] = {
             "replaces munition.azimuth_deg (= 90 - bearing + the grid convergence; not both)."},
     {.path = "site.ground_height_m",
      .type = FZ_CFG_REAL,
-     .lo = -1e4,
-     .hi = 1e4,
-     .def_str = "not recorded",
+     .lo = -500,
+     .hi = 15000,
+     .def_str = "environment.site_altitude if given, else not recorded",
      .unit = "m",
-     .doc = "Height of the ground at the burst in the map's vertical datum (recorded; the map "
-            "height of local z is this + z - environment.z_ground)."},
+     .doc = "Height of the ground at the burst above sea level (the map's vertical datum): "
+            "recorded, and the atmosphere's environment.site_altitude (give one, or both equal)."},
     {.path = NULL},
 };
 

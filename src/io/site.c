@@ -255,6 +255,26 @@ fz_status fz_site_build(const fz_config *c, fz_site *s, double *azimuth, fz_erro
   return FZ_OK;
 }
 
+fz_status fz_site_atmosphere(const fz_config *c, fz_site *s, fz_atmosphere *atm, fz_error *err) {
+  if (!s->set)
+    return FZ_OK;
+  if (!isfinite(s->ground_height_m)) { /* the atmosphere's, when given, is the ground's */
+    if (fz_config_has(c, "environment.site_altitude"))
+      s->ground_height_m = atm->site_altitude;
+    return FZ_OK;
+  }
+  if (fz_config_has(c, "environment.site_altitude") && atm->site_altitude != s->ground_height_m) {
+    char msg[300];
+    snprintf(msg, sizeof msg,
+             "%g m, and environment.site_altitude = %g m: both are the ground's height above sea "
+             "level (the atmosphere's altitude); give one of them",
+             s->ground_height_m, atm->site_altitude);
+    return key_error(c, "site.ground_height_m", err, msg);
+  }
+  atm->site_altitude = s->ground_height_m;
+  return FZ_OK;
+}
+
 fz_status fz_site_write(hid_t f, const fz_site *s, fz_error *err) {
   if (!s->set)
     return FZ_OK;

@@ -41,6 +41,11 @@ typedef struct {
 fz_status fz_site_build(const fz_config *c, fz_site *s, double *azimuth, fz_error *err);
 void fz_site_free(fz_site *s);
 
+/** The atmosphere's altitude and the site's ground height, one quantity: site.ground_height_m
+ *  sets environment.site_altitude when that is not given, and the other way round; both,
+ *  differing, is FZ_EINPUT naming site.ground_height_m. */
+fz_status fz_site_atmosphere(const fz_config *c, fz_site *s, fz_atmosphere *atm, fz_error *err);
+
 /** The WGS 84 point (lat, lon, degrees) in the projected CRS crs ("EPSG:N" or any PROJ
  *  string): easting and northing; FZ_EINPUT when PROJ cannot. */
 fz_status fz_site_project(const char *crs, double lat, double lon, double *e, double *n,

@@ -123,6 +123,20 @@ Test(site, origin_in_a_crs_finds_its_latitude_and_longitude) {
   fz_site_free(&s);
 }
 
+Test(site, ground_height_is_the_atmospheres_site_altitude) {
+  fz_config *c = NULL;
+  fz_error err;
+  cr_assert_eq(fz_config_load_schema(
+                   site_cfg("site = { lat_lon_deg = [45.0, 17.0]; ground_height_m = 1500.0; };"),
+                   fz_cfg_schemas_hazard(), NULL, 0, &c, &err),
+               FZ_OK, "%s", err.msg);
+  fz_scenario sc;
+  cr_assert_eq(fz_scenario_build(c, &sc, &err), FZ_OK, "%s", err.msg);
+  cr_expect_eq(sc.farm.atm.site_altitude, 1500.0);
+  fz_scenario_free(&sc);
+  fz_config_free(c);
+}
+
 /* A hazard run of the site config with extra: its exit status and stderr. */
 static run_result hazard_with(const char *extra) {
   return run("hazard", site_cfg(extra), "--set", "simulation.samples=20", "--set",
@@ -169,6 +183,17 @@ Test(site, bearing_with_munition_azimuth_is_refused_naming_the_key) {
   cr_expect_eq(r.status, 2, "%s", r.err);
   cr_expect_not_null(strstr(r.err, "site.bearing_deg"), "%s", r.err);
   cr_expect_not_null(strstr(r.err, "munition.azimuth_deg"), "%s", r.err);
+  cr_expect_neq(access(fzt_path(tmpdir, "z.h5"), F_OK), 0, "nothing is written");
+  run_free(&r);
+}
+
+Test(site, ground_height_and_a_different_site_altitude_are_refused_naming_the_key) {
+  run_result r =
+      run("hazard", site_cfg("site = { lat_lon_deg = [45.0, 17.0]; ground_height_m = 1500.0; };"),
+          "--set", "environment.site_altitude=300", "-o", fzt_path(tmpdir, "z.h5"), NULL);
+  cr_expect_eq(r.status, 2, "%s", r.err);
+  cr_expect_not_null(strstr(r.err, "site.ground_height_m"), "%s", r.err);
+  cr_expect_not_null(strstr(r.err, "site_altitude"), "%s", r.err);
   cr_expect_neq(access(fzt_path(tmpdir, "z.h5"), F_OK), 0, "nothing is written");
   run_free(&r);
 }
