@@ -377,50 +377,48 @@ static void set_metric(feature *f, const zone_in *z, const char *name) {
   f->beyond = m && m->has_beyond ? m->beyond_grid : -1;
 }
 
+/* A region feature: the cells of raster v at or above level. */
+static void cells_feature(feature *f, const zone_in *z, OGRSpatialReferenceH srs, const char *name,
+                          const char *metric_name, double level, const char *units, const double *v,
+                          const char *criterion) {
+  snprintf(f->name, sizeof f->name, "%s", name);
+  set_metric(f, z, metric_name);
+  f->level = level;
+  snprintf(f->criterion, sizeof f->criterion, "%s (>= %g J)", criterion, z->zf.e_crit_J);
+  f->units = units;
+  f->method = "cells";
+  f->geom = cells_at_or_above(z, v, level, srs, &f->cells);
+}
+
 /* The criterion lines (docs/gis.md sec. 3): n of them into fs. */
 static int build_features(const zone_in *z, OGRSpatialReferenceH srs, feature *fs) {
   const double dcrit = 1.0 / z->zf.hazard_area_m2;
-  const double p_hfd = -expm1(-z->zf.a_target_m2 * dcrit);
+  char words[3][160];
+  snprintf(words[0], sizeof words[0],
+           "p_hit >= 1 - exp(-%g m^2 / %g m^2), lambda = q_target A_T + q_ground A_top >= A_T / "
+           "hazard_area",
+           z->zf.a_target_m2, z->zf.hazard_area_m2);
+  snprintf(words[1], sizeof words[1], "flux_target_hazard >= 1 / %g m^2, below h_target",
+           z->zf.hazard_area_m2);
+  snprintf(words[2], sizeof words[2], "density_hazard >= 1 / %g m^2", z->zf.hazard_area_m2);
   int n = 0;
-  feature *f = &fs[n++];
-  snprintf(f->name, sizeof f->name, "hfd");
-  set_metric(f, z, "hfd_m");
-  f->level = p_hfd;
-  snprintf(f->criterion, sizeof f->criterion,
-           "p_hit >= 1 - exp(-%g m^2 / %g m^2) (lambda = q_target A_T + q_ground A_top >= A_T / "
-           "hazard_area; >= %g J)",
-           z->zf.a_target_m2, z->zf.hazard_area_m2, z->zf.e_crit_J);
-  f->units = "1";
-  f->geom = cells_at_or_above(z, z->r_phit, f->level, srs, &f->cells);
-  f = &fs[n++];
-  snprintf(f->name, sizeof f->name, "hfd_target");
-  set_metric(f, z, "hfd_target_m");
-  f->level = dcrit;
-  snprintf(f->criterion, sizeof f->criterion,
-           "flux_target_hazard >= 1 / %g m^2 (>= %g J, below h_target)", z->zf.hazard_area_m2,
-           z->zf.e_crit_J);
-  f->units = "1/m^2";
-  f->geom = cells_at_or_above(z, z->r_flux, f->level, srs, &f->cells);
-  f = &fs[n++];
-  snprintf(f->name, sizeof f->name, "hfd_ground");
-  set_metric(f, z, "hfd_ground_m");
-  f->level = dcrit;
-  snprintf(f->criterion, sizeof f->criterion, "density_hazard >= 1 / %g m^2 (>= %g J)",
-           z->zf.hazard_area_m2, z->zf.e_crit_J);
-  f->units = "1/m^2";
-  f->geom = cells_at_or_above(z, z->r_dens, f->level, srs, &f->cells);
+  cells_feature(&fs[n++], z, srs, "hfd", "hfd_m", -expm1(-z->zf.a_target_m2 * dcrit), "1",
+                z->r_phit, words[0]);
+  cells_feature(&fs[n++], z, srs, "hfd_target", "hfd_target_m", dcrit, "1/m^2", z->r_flux,
+                words[1]);
+  cells_feature(&fs[n++], z, srs, "hfd_ground", "hfd_ground_m", dcrit, "1/m^2", z->r_dens,
+                words[2]);
   const double levels[3] = {0.5, 0.01, z->p_lethal};
   for (int i = 0; i < 3; i++) {
     if (i == 2 && (fabs(z->p_lethal - 0.5) < 1e-12 || fabs(z->p_lethal - 0.01) < 1e-12))
       break;
-    f = &fs[n++];
-    snprintf(f->name, sizeof f->name, "p_lethal_%g", levels[i]);
+    char name[32], crit[64];
+    snprintf(name, sizeof name, "p_lethal_%g", levels[i]);
+    snprintf(crit, sizeof crit, "p_hit >= %g", levels[i]);
     /* the zone file's lethal radius is at zone.p_lethal only */
-    set_metric(f, z, fabs(levels[i] - z->p_lethal) < 1e-12 ? "lethal_radius_m" : NULL);
-    f->level = levels[i];
-    snprintf(f->criterion, sizeof f->criterion, "p_hit >= %g (>= %g J)", levels[i], z->zf.e_crit_J);
-    f->units = "1";
-    f->geom = cells_at_or_above(z, z->r_phit, f->level, srs, &f->cells);
+    cells_feature(&fs[n++], z, srs, name,
+                  fabs(levels[i] - z->p_lethal) < 1e-12 ? "lethal_radius_m" : NULL, levels[i], "1",
+                  z->r_phit, crit);
   }
   static const struct {
     const char *name, *metric, *criterion;
@@ -429,7 +427,7 @@ static int build_features(const zone_in *z, OGRSpatialReferenceH srs, feature *f
       {"range_q999", "range_q999_m", "99.9 % of the impacts are within the range"},
       {"max_range", "max_range_m", "the farthest impact"}};
   for (size_t i = 0; i < 3; i++) {
-    f = &fs[n++];
+    feature *f = &fs[n++];
     snprintf(f->name, sizeof f->name, "%s", ranges[i].name);
     set_metric(f, z, ranges[i].metric);
     f->level = f->value;
@@ -440,9 +438,6 @@ static int build_features(const zone_in *z, OGRSpatialReferenceH srs, feature *f
     f->cells = -1;
     f->geom = circle(z, f->value);
   }
-  for (int i = 0; i < n; i++)
-    if (!fs[i].method)
-      fs[i].method = "cells";
   return n;
 }
 

@@ -137,19 +137,25 @@ Test(site, ground_height_is_the_atmospheres_site_altitude) {
   fz_config_free(c);
 }
 
-/* A hazard run of the site config with extra: its exit status and stderr. */
-static run_result hazard_with(const char *extra) {
+/* A hazard run of the site config with extra (and the override set, or NULL): its exit status
+ * and stderr. */
+static run_result hazard_with(const char *extra, const char *set) {
   return run("hazard", site_cfg(extra), "--set", "simulation.samples=20", "--set",
-             "fragments.strata=2", "-o", fzt_path(tmpdir, "z.h5"), NULL);
+             set ? set : "fragments.strata=2", "-o", fzt_path(tmpdir, "z.h5"), NULL);
 }
 
-static void expect_refused(const char *extra, const char *key, const char *words) {
-  run_result r = hazard_with(extra);
+static void expect_refused_set(const char *extra, const char *set, const char *key,
+                               const char *words) {
+  run_result r = hazard_with(extra, set);
   cr_expect_eq(r.status, 2, "exit %d for %s: %s", r.status, extra, r.err);
   cr_expect_not_null(strstr(r.err, key), "the message names %s: %s", key, r.err);
   cr_expect_not_null(strstr(r.err, words), "the message says '%s': %s", words, r.err);
   cr_expect_neq(access(fzt_path(tmpdir, "z.h5"), F_OK), 0, "nothing is written");
   run_free(&r);
+}
+
+static void expect_refused(const char *extra, const char *key, const char *words) {
+  expect_refused_set(extra, NULL, key, words);
 }
 
 Test(site, latitude_beyond_90_is_refused_naming_the_key) {
@@ -177,25 +183,13 @@ Test(site, web_mercator_far_from_the_equator_is_refused_as_not_true_to_scale) {
 }
 
 Test(site, bearing_with_munition_azimuth_is_refused_naming_the_key) {
-  run_result r =
-      run("hazard", site_cfg("site = { lat_lon_deg = [45.0, 17.0]; bearing_deg = 60.0; };"),
-          "--set", "munition.azimuth_deg=10", "-o", fzt_path(tmpdir, "z.h5"), NULL);
-  cr_expect_eq(r.status, 2, "%s", r.err);
-  cr_expect_not_null(strstr(r.err, "site.bearing_deg"), "%s", r.err);
-  cr_expect_not_null(strstr(r.err, "munition.azimuth_deg"), "%s", r.err);
-  cr_expect_neq(access(fzt_path(tmpdir, "z.h5"), F_OK), 0, "nothing is written");
-  run_free(&r);
+  expect_refused_set("site = { lat_lon_deg = [45.0, 17.0]; bearing_deg = 60.0; };",
+                     "munition.azimuth_deg=10", "site.bearing_deg", "munition.azimuth_deg");
 }
 
 Test(site, ground_height_and_a_different_site_altitude_are_refused_naming_the_key) {
-  run_result r =
-      run("hazard", site_cfg("site = { lat_lon_deg = [45.0, 17.0]; ground_height_m = 1500.0; };"),
-          "--set", "environment.site_altitude=300", "-o", fzt_path(tmpdir, "z.h5"), NULL);
-  cr_expect_eq(r.status, 2, "%s", r.err);
-  cr_expect_not_null(strstr(r.err, "site.ground_height_m"), "%s", r.err);
-  cr_expect_not_null(strstr(r.err, "site_altitude"), "%s", r.err);
-  cr_expect_neq(access(fzt_path(tmpdir, "z.h5"), F_OK), 0, "nothing is written");
-  run_free(&r);
+  expect_refused_set("site = { lat_lon_deg = [45.0, 17.0]; ground_height_m = 1500.0; };",
+                     "environment.site_altitude=300", "site.ground_height_m", "site_altitude");
 }
 
 Test(site, bearing_without_a_location_is_refused_naming_the_key) {
@@ -204,7 +198,8 @@ Test(site, bearing_without_a_location_is_refused_naming_the_key) {
 
 /* A hazard run with a site: the zone file's path. */
 static const char *zone_with_site(void) {
-  run_result r = hazard_with("site = { lat_lon_deg = [45.0, 17.0]; ground_height_m = 312.0; };");
+  run_result r =
+      hazard_with("site = { lat_lon_deg = [45.0, 17.0]; ground_height_m = 312.0; };", NULL);
   cr_assert_eq(r.status, 0, "%s", r.err);
   run_free(&r);
   return fzt_path(tmpdir, "z.h5");
