@@ -1,6 +1,6 @@
 /*
  * schema_hazard.c -- the keys of a hazard scenario (groups munition, explosive,
- * segments, fragments, simulation, zone), in one table that the check, the
+ * segments, fragments, simulation, zone, site), in one table that the check, the
  * scenario builder (build_hazard.c) and docs/config.md follow, and the tables a
  * hazard config is checked against: these, then the flight schema's environment
  * and solver groups.
