@@ -14,7 +14,9 @@
 
 /** Write the exports of zone file path into directory dir (made if missing, one level).
  *  FZ_EINPUT for a zone file without a site, damaged or not fragzone's (nothing written),
- *  FZ_EIO when a file cannot be written (none of the files is left under its name). */
+ *  FZ_EIO when a file cannot be written: the files are written under temporary names and
+ *  renamed only when all are complete, so a failed write leaves none of them under its name
+ *  (a failure of the renames themselves, after the first, would leave the earlier ones). */
 fz_status fz_gis_export(const char *path, const char *dir, fz_error *err);
 
 #endif

@@ -401,3 +401,21 @@ Test(export, damaged_grid_is_refused_naming_it_and_nothing_written) {
   cr_expect_neq(access(out(".density_hazard.tif.partial"), F_OK), 0);
   run_free(&r);
 }
+
+Test(export, missing_dir_is_a_usage_error) {
+  run_result r = run("export", "z.h5", NULL);
+  cr_expect_eq(r.status, 2, "%s", r.err);
+  cr_expect_not_null(strstr(r.err, "--dir"), "%s", r.err);
+  run_free(&r);
+}
+
+Test(export, help_names_every_file_and_exits_0) {
+  run_result r = run("export", "--help", NULL);
+  cr_expect_eq(r.status, 0, "%s", r.err);
+  for (size_t i = 0; i < 5; i++)
+    cr_expect_not_null(strstr(r.out, tifs[i]), "--help names %s", tifs[i]);
+  cr_expect_not_null(strstr(r.out, "criteria.geojson"));
+  cr_expect_not_null(strstr(r.out, "criteria.kml"));
+  cr_expect_not_null(strstr(r.out, "criteria.gpkg"));
+  run_free(&r);
+}
