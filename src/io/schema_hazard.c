@@ -580,6 +580,14 @@ const fz_cfg_key *const *fz_cfg_schemas_hazard(void) {
     if (strncmp(k->path, "environment.", 12) == 0 || strncmp(k->path, "solver.", 7) == 0)
       shared_keys[n++] = *k;
   shared_keys[n].path = NULL;
+  /* a hazard run's own tolerances (build_hazard.c, FZ_HAZARD_RTOL): the defaults in effect, so
+   * the resolved configuration a zone file keeps (fz_config_resolved) says what was used */
+  for (int i = 0; i < n; i++) {
+    if (strcmp(shared_keys[i].path, "solver.rtol") == 0)
+      shared_keys[i].def[0] = FZ_HAZARD_RTOL;
+    if (strcmp(shared_keys[i].path, "solver.atol_q") == 0)
+      shared_keys[i].def[0] = FZ_HAZARD_ATOL_Q;
+  }
   tables[0] = fz_cfg_schema_hazard;
   tables[1] = shared_keys;
   tables[2] = NULL;
