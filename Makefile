@@ -35,6 +35,16 @@ CFLAGS  := -std=c11 $(OPT) -g -fno-math-errno -Wall -Wextra -pedantic -Werror -D
 LDLIBS  := $(PKG_LIBS) $(SUN_LIBS) -lm
 LDFLAGS := -fopenmp
 
+# ---- provenance ----
+# Zone files record the commit the program was built from (src/io/provenance.c): `git describe
+# --always --dirty` of this folder when it is the top of a git checkout (not a folder unpacked
+# inside some other repository), else "unknown (not a git checkout)". Only provenance.o gets it;
+# $(BUILD)/commit.txt changes when the commit does, and rebuilds it.
+FZ_COMMIT := $(shell [ "$$(git -C '$(CURDIR)' rev-parse --show-toplevel 2>/dev/null)" = '$(CURDIR)' ] && \
+               git -C '$(CURDIR)' describe --always --dirty 2>/dev/null)
+FZ_COMMIT := $(if $(FZ_COMMIT),$(FZ_COMMIT),unknown (not a git checkout))
+# ---- end of provenance ----
+
 # ---- hardening ----
 # The program reads files from users (configs, tables, zone files): the usual hardening of
 # Debian's dpkg-buildflags, whatever the compiler's defaults. Stack protector on every function
@@ -122,6 +132,14 @@ $(BUILD)/validate/%.o: validate/%.c $(SRC_HDR) $(wildcard validate/*.h)
 $(BUILD)/bench/%: bench/%.c $(LIB)
 	@mkdir -p $(dir $@)
 	$(CC) $(CFLAGS) $< -o $@ $(LDFLAGS) $(LIB) $(LDLIBS)
+
+$(BUILD)/src/io/provenance.o: CFLAGS += -DFZ_GIT_COMMIT='"$(FZ_COMMIT)"'
+$(BUILD)/src/io/provenance.o: $(BUILD)/commit.txt
+$(BUILD)/commit.txt: commit-recheck
+	@mkdir -p $(@D)
+	@echo '$(FZ_COMMIT)' | cmp -s - $@ || echo '$(FZ_COMMIT)' > $@
+.PHONY: commit-recheck
+commit-recheck:
 
 $(LIB): $(LIB_OBJ)
 	@mkdir -p $(dir $@)

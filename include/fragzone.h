@@ -235,6 +235,12 @@ void fz_aero_eval_tumbling(const fz_aero *aero, const double V[3], double rho, d
                            fz_aero_result *out);
 /** The tumbling switch of the model [rad] (fz_aero_model.tumble_deg); 0 = never. */
 double fz_aero_tumble_angle(const fz_aero *aero);
+/** The build of the surface integral that runs on this CPU: "x86-64-v4 (AVX-512)",
+ *  "x86-64-v3 (AVX2, FMA)" or "x86-64 (SSE2)" for the three clones of the pressure and
+ *  friction integrals the loader picks from (src/physics/aero.c), or "single build (no
+ *  clones)" for a compiler or target without them.
+ *  The last bits of a flight depend on it, so zone files record it. */
+const char *fz_aero_simd_path(void);
 /** 0 when the force depends on neither the attitude nor the spin (the point-mass preset on the
  *  mean presented area), 1 otherwise. fz_fly then holds the attitude and the body rates at their
  *  initial values instead of integrating them: they do not enter that 3DOF model, and resolving

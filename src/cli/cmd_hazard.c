@@ -19,7 +19,10 @@
 #include "h5stream.h"
 #include "mpi_farm.h"
 #include "outlock.h"
+#include "provenance.h"
+#include "warnings.h"
 #include "zone_write.h"
+#include "zonefile.h"
 
 #include <math.h>
 #include <omp.h>
@@ -500,6 +503,37 @@ static fz_status open_output(const hazard_args *a, const fz_config *cfg, const c
   return st;
 }
 
+/* The build, the machine, the settings in effect (every key, the thread count too) and the
+ * input warnings, as root attributes of the complete file (provenance.h). */
+static fz_status write_provenance(hid_t f, const fz_config *cfg, const fz_warnings *w,
+                                  fz_error *err) {
+  char *resolved = NULL;
+  fz_status st = fz_config_resolved(cfg, NULL, &resolved, err);
+  if (st == FZ_OK) {
+    fz_provenance p = {0};
+    fz_provenance_get(&p);
+    st = fz_provenance_write(f, &p, resolved, fz_warnings_text(w), err);
+  }
+  free(resolved);
+  return st;
+}
+
+/* The results to take with care (warnings.h), from the complete file as a report reads it. */
+static void print_result_warnings(const char *path) {
+  fz_zonefile zf;
+  fz_error err;
+  if (fz_zonefile_read(path, &zf, &err) != FZ_OK) {
+    fprintf(stderr, "fragzone hazard: warning: cannot read %s back for its warnings: %s\n", path,
+            err.msg);
+    return;
+  }
+  fz_warnings w = {0};
+  fz_zonefile_warnings(&zf, 0, &w);
+  fz_warnings_print(&w, "fragzone hazard: ", stderr);
+  fz_warnings_free(&w);
+  fz_zonefile_free(&zf);
+}
+
 #ifdef FZ_MPI
 #define DRIVE(f, z, from, h, fs, err) fz_mpi_drive(f, z, from, h, fs, err)
 #else
@@ -555,6 +589,13 @@ int fz_cmd_hazard(int argc, char **argv, const char *command_line) {
   if (st == FZ_OK && (st = fz_farm_round(farm, 0, &err)) != FZ_OK) {
     fz_error lerr = err;
     fz_error_set(&err, st, "%s: %s", fz_config_path(cfg), lerr.msg);
+  }
+  /* inputs outside plausibility: warned of now, before the flights, and kept in the file */
+  fz_warnings input_w = {0};
+  if (st == FZ_OK) {
+    fz_scenario_warnings(cfg, sc, smp, &input_w);
+    if (rank == 0)
+      fz_warnings_print(&input_w, "fragzone hazard: ", stderr);
   }
   fz_farm_position pos = {0, 0};
   const fz_farm_position *from = NULL;
@@ -648,9 +689,11 @@ int fz_cmd_hazard(int argc, char **argv, const char *command_line) {
         (st = fz_h5s_finish(h5, &err)) == FZ_OK &&
         (st = fz_zonefile_write(h5->file, sc, smp, &zout, &fs, command_line, rctx.sessions,
                                 &err)) == FZ_OK &&
+        (st = write_provenance(h5->file, cfg, &input_w, &err)) == FZ_OK &&
         (st = fz_h5s_commit(h5, &err)) == FZ_OK) {
       h5_open = 0;
       print_summary(a->h5, sc, &fs, &zout.metrics, rctx.sessions);
+      print_result_warnings(a->h5);
       if (a->json && (st = fz_report_print(a->h5, 1, stdout, &err)) != FZ_OK)
         exit_code = fz_cli_fail(st, &err);
     } else {
@@ -670,6 +713,7 @@ done:
       remove(h5->partial);
   }
   fz_outlock_release(&lock);
+  fz_warnings_free(&input_w);
   run_ctx_free(&rctx);
   fz_farm_free(farm);
   fz_zone_free(zone);

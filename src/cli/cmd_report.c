@@ -4,6 +4,7 @@
  * and wall time, as text or JSON. `fragzone hazard --json` prints the same JSON.
  */
 #include "cli.h"
+#include "warnings.h"
 #include "zonefile.h"
 
 #include <math.h>
@@ -87,6 +88,20 @@ static json_t *metric_json(const fz_zf_metric *m) {
   return v;
 }
 
+/* The provenance root attributes (provenance.h), in the order printed. */
+static const char *const prov_names[] = {"fragzone_version", "fragzone_commit", "simd_path",
+                                         "lib_hdf5",         "lib_sundials",    "lib_libconfig",
+                                         "lib_jansson",      "machine",         "created",
+                                         "command",          "config_resolved", "input_warnings"};
+
+static char *const *prov_field(const fz_zonefile *zf, size_t i) {
+  char *const *f[] = {&zf->version,     &zf->commit,          &zf->simd_path,
+                      &zf->lib_hdf5,    &zf->lib_sundials,    &zf->lib_libconfig,
+                      &zf->lib_jansson, &zf->machine,         &zf->created,
+                      &zf->command,     &zf->config_resolved, &zf->input_warnings};
+  return f[i];
+}
+
 /* The run's attributes (head), /metrics by name and the failed flights {reason: count} of zf
  * as three JSON objects; -1 when out of memory. */
 static int report_json(const char *path, const fz_zonefile *zf, json_t **head, json_t **metrics,
@@ -109,8 +124,14 @@ static int report_json(const char *path, const fz_zonefile *zf, json_t **head, j
       fz_json_set(h, "e_crit_J", fz_json_number(zf->e_crit_J)) != 0 ||
       fz_json_set(h, "hazard_area_m2", fz_json_number(zf->hazard_area_m2)) != 0 ||
       fz_json_set(h, "a_target_m2", fz_json_number(zf->a_target_m2)) != 0 ||
-      fz_json_set(h, "a_top_m2", fz_json_number(zf->a_top_m2)) != 0)
+      fz_json_set(h, "a_top_m2", fz_json_number(zf->a_top_m2)) != 0 ||
+      fz_json_set(h, "cores", fz_json_number(zf->cores)) != 0)
     return -1;
+  for (size_t i = 0; i < sizeof prov_names / sizeof prov_names[0]; i++) {
+    const char *v = *prov_field(zf, i);
+    if (fz_json_set(h, prov_names[i], v ? fz_json_text(v) : json_null()) != 0)
+      return -1;
+  }
   for (size_t i = 0; i < zf->n_metrics; i++)
     if (fz_json_set(m, zf->metrics[i].name, metric_json(&zf->metrics[i])) != 0)
       return -1;
@@ -121,13 +142,42 @@ static int report_json(const char *path, const fz_zonefile *zf, json_t **head, j
   return 0;
 }
 
+/* The warnings of zf (warnings.h) as a JSON array of lines; NULL when out of memory. */
+static json_t *warnings_json(const fz_zonefile *zf) {
+  fz_warnings w = {0};
+  fz_zonefile_warnings(zf, 1, &w);
+  json_t *a = w.oom ? NULL : json_array();
+  for (const char *l = fz_warnings_text(&w); a && *l;) {
+    const char *e = strchr(l, '\n');
+    if (json_array_append_new(a, json_stringn(l, (size_t)(e - l))) != 0) {
+      json_decref(a);
+      a = NULL;
+    }
+    l = e + 1;
+  }
+  fz_warnings_free(&w);
+  return a;
+}
+
+/* The provenance of zf as text: one line each, the resolved configuration indented below. */
+static void print_provenance(const fz_zonefile *zf, FILE *out) {
+  for (size_t i = 0; i < sizeof prov_names / sizeof prov_names[0]; i++) {
+    const char *v = *prov_field(zf, i);
+    if (i == 10 || i == 11) /* config_resolved and input_warnings: many lines, below */
+      continue;
+    fprintf(out, "  %-24s %s\n", prov_names[i], v ? v : "(not recorded)");
+  }
+  if (isfinite(zf->cores))
+    fprintf(out, "  %-24s %.0f\n", "cores", zf->cores);
+}
+
 /* The report's JSON layout, for grep as much as for parsers: the run's attributes on the
  * first line, then "metrics" one dataset a line, then "failures". */
 static fz_status write_report_json(const char *path, const fz_zonefile *zf, FILE *out,
                                    fz_error *err) {
-  json_t *head, *metrics, *failures;
+  json_t *head, *metrics, *failures, *warnings = warnings_json(zf);
   fz_status st = FZ_OK;
-  if (report_json(path, zf, &head, &metrics, &failures) != 0) {
+  if (report_json(path, zf, &head, &metrics, &failures) != 0 || !warnings) {
     st = fz_error_set(err, FZ_ENOMEM, "%s: out of memory", path);
   } else {
     const char *key;
@@ -142,12 +192,14 @@ static fz_status write_report_json(const char *path, const fz_zonefile *zf, FILE
     }
     if (r != 0 || fputs(",\n  ", out) < 0 || fz_json_write_member(out, "metrics", NULL) != 0 ||
         fz_json_write_lines(out, metrics, "    ", "  ") != 0 || fputs(",\n  ", out) < 0 ||
-        fz_json_write_member(out, "failures", failures) != 0 || fputs("\n}\n", out) < 0)
+        fz_json_write_member(out, "failures", failures) != 0 || fputs(",\n  ", out) < 0 ||
+        fz_json_write_member(out, "warnings", warnings) != 0 || fputs("\n}\n", out) < 0)
       st = fz_error_set(err, FZ_EIO, "error writing the report of %s", path);
   }
   json_decref(head);
   json_decref(metrics);
   json_decref(failures);
+  json_decref(warnings);
   return st;
 }
 
@@ -160,6 +212,7 @@ fz_status fz_report_print(const char *path, int json, FILE *out, fz_error *err) 
     st = write_report_json(path, &zf, out, err);
   } else {
     fprintf(out, "fragzone report: %s\n", path);
+    print_provenance(&zf, out);
     fprintf(out, "  %-24s %14.0f (seed %.0f, %.0f samples per segment)\n", "threads", zf.threads,
             zf.seed, zf.samples);
     if (zf.ranks > 1)
@@ -195,6 +248,12 @@ fz_status fz_report_print(const char *path, int json, FILE *out, fz_error *err) 
       fprintf(out, "%s%s %d", i ? ", " : ": ", zf.failure_reasons[i] ? zf.failure_reasons[i] : "?",
               zf.failure_counts[i]);
     fputc('\n', out);
+    fz_warnings w = {0};
+    fz_zonefile_warnings(&zf, 1, &w);
+    fz_warnings_print(&w, "  ", out);
+    if (w.oom)
+      st = fz_error_set(err, FZ_ENOMEM, "%s: out of memory listing the warnings", path);
+    fz_warnings_free(&w);
   }
   if (st == FZ_OK && zf.metrics_incomplete) /* a damaged file: bad input, as one unopened */
     st = fz_error_set(err, FZ_EINPUT,

@@ -2,6 +2,7 @@
  * main.c -- the fragzone program: dispatches to the subcommands (src/cli/cmd_*.c).
  */
 #include "cli.h"
+#include "provenance.h"
 
 #include <errno.h>
 #include <limits.h>
@@ -57,7 +58,7 @@ int main(int argc, char **argv) {
     return FZ_EXIT_OK;
   }
   if (strcmp(cmd, "--version") == 0) {
-    printf("fragzone %s\n", FZ_VERSION);
+    printf("fragzone %s (commit %s)\n", FZ_VERSION, fz_provenance_commit());
     return FZ_EXIT_OK;
   }
   if (strcmp(cmd, "aero") == 0)

@@ -413,6 +413,9 @@ static fz_status write_criteria(hid_t f, const fz_scenario *sc, fz_error *err) {
       {"a_top_m2", z->a_top},
       {"h_target_m", z->h_target},
       {"p_lethal", z->p_lethal},
+      /* the grids' reach, which a reader compares the ranges with (warnings.h) */
+      {"grid_half_extent_m", z->half_extent},
+      {"grid_r_max_m", z->dr * z->n_r},
       {"ground_density", fz_ground_flows(g->type) ? g->density : NAN},
       {"ground_pressure_coef", fz_ground_flows(g->type) ? g->pressure_coef : NAN},
       {"ground_restitution", g->type == FZ_GROUND_HARD ? g->restitution : NAN},

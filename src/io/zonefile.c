@@ -487,7 +487,29 @@ fz_status fz_zonefile_read(const char *path, fz_zonefile *zf, fz_error *err) {
   root_attr_double(file, "hazard_area_m2", &zf->hazard_area_m2);
   root_attr_double(file, "a_target_m2", &zf->a_target_m2);
   root_attr_double(file, "a_top_m2", &zf->a_top_m2);
+  zf->grid_half_extent_m = zf->grid_r_max_m = NAN;
+  root_attr_double(file, "grid_half_extent_m", &zf->grid_half_extent_m);
+  root_attr_double(file, "grid_r_max_m", &zf->grid_r_max_m);
   root_attr_string(file, "ground", zf->ground, sizeof zf->ground);
+  struct {
+    const char *name;
+    char **v;
+  } prov[] = {{"fragzone_version", &zf->version},
+              {"fragzone_commit", &zf->commit},
+              {"simd_path", &zf->simd_path},
+              {"lib_hdf5", &zf->lib_hdf5},
+              {"lib_sundials", &zf->lib_sundials},
+              {"lib_libconfig", &zf->lib_libconfig},
+              {"lib_jansson", &zf->lib_jansson},
+              {"machine", &zf->machine},
+              {"created", &zf->created},
+              {"command", &zf->command},
+              {"config_resolved", &zf->config_resolved},
+              {"input_warnings", &zf->input_warnings}};
+  for (size_t i = 0; i < sizeof prov / sizeof prov[0]; i++)
+    *prov[i].v = fz_zonefile_attr_string(file, prov[i].name);
+  zf->cores = NAN;
+  root_attr_double(file, "cores", &zf->cores);
   list_ctx lc = {.zf = zf, .oom = 0};
   hsize_t idx = 0;
   /* in the links' own order, then sorted by name here: for a group whose links are in dense
@@ -522,6 +544,11 @@ void fz_zonefile_free(fz_zonefile *zf) {
     free(zf->failure_reasons[i]);
   free(zf->failure_reasons);
   free(zf->failure_counts);
+  char *prov[] = {zf->version,      zf->commit,        zf->simd_path,       zf->lib_hdf5,
+                  zf->lib_sundials, zf->lib_libconfig, zf->lib_jansson,     zf->machine,
+                  zf->created,      zf->command,       zf->config_resolved, zf->input_warnings};
+  for (size_t i = 0; i < sizeof prov / sizeof prov[0]; i++)
+    free(prov[i]);
   memset(zf, 0, sizeof *zf);
 }
 

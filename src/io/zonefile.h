@@ -54,7 +54,17 @@ typedef struct {
   /** The criteria and ground of the run (NaN, and an empty ground, when absent: a file
    *  written before they were recorded). */
   double e_crit_J, hazard_area_m2, a_target_m2, a_top_m2;
+  /** The reach of the Cartesian grid (centre +- grid_half_extent_m) and of the polar grid
+   *  (grid_r_max_m) [m]; NaN when absent. */
+  double grid_half_extent_m, grid_r_max_m;
   char ground[32];
+  /** Provenance (root attributes; NULL when absent: a file written before they were
+   *  recorded, provenance.h): fragzone_version, fragzone_commit, simd_path, lib_hdf5,
+   *  lib_sundials, lib_libconfig, lib_jansson, machine, created, command, config_resolved,
+   *  input_warnings ("" when the run warned of nothing). */
+  char *version, *commit, *simd_path, *lib_hdf5, *lib_sundials, *lib_libconfig, *lib_jansson;
+  char *machine, *created, *command, *config_resolved, *input_warnings;
+  double cores; /**< NaN when absent */
   fz_zf_metric *metrics;
   size_t n_metrics;
   int metrics_incomplete;         /**< listing /metrics failed part way: the list is short */

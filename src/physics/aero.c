@@ -564,6 +564,22 @@ typedef struct {
 #define FZ_SIMD_CLONES
 #endif
 
+/* The clone the loader's resolver picks: GCC's target_clones resolver takes the first of the
+ * list, in order of priority, whose ISA level the CPU supports (__builtin_cpu_supports of the
+ * same names), so asking the same questions names the code that runs. */
+const char *fz_aero_simd_path(void) {
+#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && !defined(FZ_NO_CLONES)
+  __builtin_cpu_init();
+  if (__builtin_cpu_supports("x86-64-v4"))
+    return "x86-64-v4 (AVX-512)";
+  if (__builtin_cpu_supports("x86-64-v3"))
+    return "x86-64-v3 (AVX2, FMA)";
+  return "x86-64 (SSE2)";
+#else
+  return "single build (no clones)";
+#endif
+}
+
 /* One row's constants: n = b + u(lambda); hmu = s_i g . m, the spin
  * coefficients times s_i rho. */
 typedef struct {

@@ -1,0 +1,181 @@
+/*
+ * warnings.c -- plausibility and result warnings (warnings.h).
+ */
+#include "warnings.h"
+
+#include <math.h>
+#include <stdarg.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+void fz_warn(fz_warnings *w, const char *fmt, ...) {
+  char line[1024];
+  va_list ap;
+  va_start(ap, fmt);
+  int n = vsnprintf(line, sizeof line, fmt, ap);
+  va_end(ap);
+  if (n < 0)
+    return;
+  size_t add = strlen(line) + 1;
+  char *t = realloc(w->text, w->len + add + 1);
+  if (!t) {
+    w->oom = 1;
+    return;
+  }
+  memcpy(t + w->len, line, add - 1);
+  t[w->len + add - 1] = '\n';
+  t[w->len + add] = '\0';
+  w->text = t;
+  w->len += add;
+  w->n++;
+}
+
+const char *fz_warnings_text(const fz_warnings *w) {
+  return w->text ? w->text : "";
+}
+
+void fz_warnings_print(const fz_warnings *w, const char *prefix, FILE *f) {
+  for (const char *l = fz_warnings_text(w); *l;) {
+    const char *e = strchr(l, '\n');
+    fprintf(f, "%swarning: %.*s\n", prefix, (int)(e - l), l);
+    l = e + 1;
+  }
+}
+
+void fz_warnings_free(fz_warnings *w) {
+  free(w->text);
+  memset(w, 0, sizeof *w);
+}
+
+/* "file:line" of the first of keys given (or of the last key). */
+static void where_of(const fz_config *c, const char *const *keys, char *buf, size_t n,
+                     const char **key) {
+  const char *at = keys[0];
+  for (const char *const *k = keys; *k; k++) {
+    at = *k;
+    if (fz_config_has(c, *k))
+      break;
+  }
+  *key = at;
+  fz_config_where(c, at, buf, n);
+}
+
+void fz_density_warning(const char *where, const char *key, double density, fz_warnings *w) {
+  if (density >= FZ_PLAUSIBLE_RHO_MIN && density <= FZ_PLAUSIBLE_RHO_MAX)
+    return;
+  fz_warn(w,
+          "%s: %s: a fragment density of %.4g kg/m^3 is outside the plausible %.0f to %.0f "
+          "kg/m^3 (plastics to tungsten alloys): check the value and its units",
+          where, key, density, FZ_PLAUSIBLE_RHO_MIN, FZ_PLAUSIBLE_RHO_MAX);
+}
+
+static void segment_warnings(const fz_config *c, int k, const fz_segment *seg,
+                             const fz_segment_info *in, fz_warnings *w) {
+  char where[512], p[4][64];
+  const char *key;
+  snprintf(p[0], sizeof p[0], "segments.[%d].rho_casing", k);
+  const char *rho_keys[] = {p[0], NULL};
+  where_of(c, rho_keys, where, sizeof where, &key);
+  fz_density_warning(where, key, seg->rho_casing, w);
+
+  snprintf(p[0], sizeof p[0], "segments.[%d].t_wall_mm", k);
+  snprintf(p[1], sizeof p[1], "segments.[%d].t_wall", k);
+  snprintf(p[2], sizeof p[2], "segments.[%d].d_in_mm", k);
+  snprintf(p[3], sizeof p[3], "segments.[%d].d_in", k);
+  const char *wall_keys[] = {p[0], p[1], p[2], p[3], NULL};
+  where_of(c, wall_keys, where, sizeof where, &key);
+  const double r_out[2] = {in->r_out0, in->r_out1}, r_in[2] = {in->r_in0, in->r_in1};
+  const char *end[2] = {"x0", "x1"};
+  for (int e = 0; e < 2; e++) {
+    const double t = r_out[e] - r_in[e];
+    if (t < FZ_PLAUSIBLE_WALL_MIN)
+      fz_warn(w,
+              "%s: %s: segment %d's wall at %s is %.4g mm thick, under the plausible %.1f mm: "
+              "check the value and its units",
+              where, key, k, end[e], t * 1e3, FZ_PLAUSIBLE_WALL_MIN * 1e3);
+    else if (t > FZ_PLAUSIBLE_WALL_RADIUS * r_out[e])
+      fz_warn(w,
+              "%s: %s: segment %d's wall at %s is %.4g mm thick, over half its outer radius "
+              "(%.4g mm): Gurney's cylinder and Mott's thin-wall break-up do not describe so "
+              "thick a wall",
+              where, key, k, end[e], t * 1e3, r_out[e] * 1e3);
+  }
+  if (in->inert)
+    return;
+  const char *v0_keys[] = {"explosive.gurney", "explosive.name", NULL};
+  where_of(c, v0_keys, where, sizeof where, &key);
+  if (in->v0 < FZ_PLAUSIBLE_GURNEY_MIN || in->v0 > FZ_PLAUSIBLE_GURNEY_MAX)
+    fz_warn(w,
+            "%s: %s: segment %d's Gurney speed V0 = %.4g m/s (charge / casing mass %.4g) is "
+            "outside the plausible %.0f to %.0f m/s: check the explosive and the masses",
+            where, key, k, in->v0, in->charge_to_casing, FZ_PLAUSIBLE_GURNEY_MIN,
+            FZ_PLAUSIBLE_GURNEY_MAX);
+}
+
+void fz_scenario_warnings(const fz_config *c, const fz_scenario *sc, const fz_sampler *smp,
+                          fz_warnings *w) {
+  char where[512];
+  const char *key;
+  const char *rho_keys[] = {"fragments.rho_fragment", NULL};
+  where_of(c, rho_keys, where, sizeof where, &key);
+  fz_density_warning(where, key, sc->fo.rho_fragment, w);
+  const int n = fz_sampler_segments(smp);
+  for (int k = 0; k < n && k < sc->mun.n_segments; k++)
+    segment_warnings(c, k, &sc->mun.segments[k], fz_sampler_segment_info(smp, k), w);
+}
+
+void fz_zonefile_warnings(const fz_zonefile *zf, int inputs, fz_warnings *w) {
+  for (const char *s = inputs ? zf->input_warnings : NULL; s && *s;) {
+    const char *e = strchr(s, '\n');
+    const int len = e ? (int)(e - s) : (int)strlen(s);
+    if (len > 0)
+      fz_warn(w, "input: %.*s", len, s);
+    s += len + (e ? 1 : 0);
+  }
+  for (size_t i = 0; i < zf->n_metrics; i++) {
+    const fz_zf_metric *m = &zf->metrics[i];
+    if (m->kind == FZ_ZF_SCALAR && m->has_beyond && m->beyond_grid)
+      fz_warn(w,
+              "%s = %.6g is beyond the grid: the criterion still holds at the grid's edge, so "
+              "the value is a lower bound (enlarge zone.half_extent, or zone.n_r x zone.dr)",
+              m->name, m->value);
+  }
+  /* the ranges against the grids: a fragment beyond them is in no map, grid or profile */
+  static const char *const ranges[] = {"max_range_m", "range_q999_m", "range_q99_m"};
+  const double reach = fmin(zf->grid_half_extent_m, zf->grid_r_max_m);
+  for (size_t r = 0; r < sizeof ranges / sizeof ranges[0] && isfinite(reach); r++)
+    for (size_t i = 0; i < zf->n_metrics; i++) {
+      const fz_zf_metric *m = &zf->metrics[i];
+      if (m->kind == FZ_ZF_SCALAR && strcmp(m->name, ranges[r]) == 0 && m->value > reach)
+        fz_warn(w,
+                "%s = %.6g m lies beyond the grid (the map's half extent %.6g m, the rings' "
+                "outer edge %.6g m): fragments out there are in no map, grid or profile "
+                "(enlarge zone.half_extent, zone.n_r or zone.dr)",
+                m->name, m->value, zf->grid_half_extent_m, zf->grid_r_max_m);
+    }
+  if (zf->flights_failed > 0) {
+    char reasons[512] = "";
+    size_t used = 0;
+    for (size_t i = 0; i < zf->n_failures && used < sizeof reasons; i++)
+      used += (size_t)snprintf(reasons + used, sizeof reasons - used, "%s%s %d", i ? ", " : "",
+                               zf->failure_reasons[i] ? zf->failure_reasons[i] : "?",
+                               zf->failure_counts[i]);
+    fz_warn(w,
+            "%.0f of %.0f flights failed%s%s: their fragments are in no grid, profile or metric "
+            "(weight_failed says how many real fragments per event)",
+            zf->flights_failed, zf->flights, reasons[0] ? ": " : "", reasons);
+  }
+  for (size_t i = 0; i < zf->n_metrics; i++) {
+    const fz_zf_metric *m = &zf->metrics[i];
+    if (m->kind != FZ_ZF_SCALAR || !m->has_se || m->exact || !isfinite(m->se) ||
+        !isfinite(m->value) || m->value == 0)
+      continue;
+    const double rel = m->se / fabs(m->value);
+    if (rel > FZ_WARN_REL_SE)
+      fz_warn(w,
+              "%s = %.6g +- %.4g: a relative standard error of %.1f %%, above %.0f %%: run "
+              "more samples or rounds (simulation.target_stderr)",
+              m->name, m->value, m->se, 100 * rel, 100 * FZ_WARN_REL_SE);
+  }
+}

@@ -1,0 +1,362 @@
+/*
+ * test_provenance.c -- what a zone file and `fragzone report` record of the run's build,
+ * machine and settings (src/io/provenance.h), and the warnings of implausible inputs and of
+ * results to take with care (src/io/warnings.h): each a warning on stderr, in the file or the
+ * report, with exit status 0.
+ *
+ * The scenario is a small TNT-filled steel cylinder (the demo's, 16 samples per segment), a
+ * fraction of a second a run; every input is plausible, so each test changes one.
+ */
+#include <criterion/criterion.h>
+
+#include "fz_test.h"
+#include "provenance.h"
+#include "zonefile.h"
+
+#include <hdf5.h>
+#include <hdf5_hl.h>
+#include <jansson.h>
+#include <libconfig.h>
+#include <sundials/sundials_config.h>
+
+#include <math.h>
+#include <stdarg.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/utsname.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+static char tmpdir[256];
+
+static void make_tmpdir(void) {
+  fzt_make_tmpdir(tmpdir, sizeof tmpdir, "/tmp/fz_prov_XXXXXX");
+}
+
+static void remove_tmpdir(void) {
+  fzt_remove_flat_dir(tmpdir);
+}
+
+TestSuite(provenance, .init = make_tmpdir, .fini = remove_tmpdir);
+
+#define run(...) fzt_run(tmpdir, __VA_ARGS__)
+
+/* The demo's cylinder (configs/demo.cfg: TNT, 5 mm steel wall, 60 mm diameter) on a grid
+ * that holds every fragment of it (half extent 600 m against its 491 m maximum range). */
+static const char base_cfg[] =
+    "munition = { burst = [0.0, 0.0, 0.5]; initiation = \"nose\"; };\n"
+    "explosive = { name = \"TNT\"; };\n"
+    "segments = (\n"
+    "  { x0_mm = -50.0; x1_mm = 0.0; d_out_mm = [60.0, 60.0]; t_wall_mm = 5.0; },\n"
+    "  { x0_mm = 0.0; x1_mm = 50.0; d_out_mm = [60.0, 60.0]; t_wall_mm = 5.0; }\n"
+    ");\n"
+    "fragments = { m_min_g = 0.1; m_max_g = 100.0; strata = 4; omega_max_rev_s = 0.0; };\n"
+    "simulation = { samples = 16; seed = 3; block = 8; };\n"
+    "zone = { half_extent = 600.0; cell = 10.0; dr = 10.0; n_r = 60; groups = 4; };\n";
+
+/* Run the base scenario with the --set overrides given (NULL-terminated) into z.h5. */
+static run_result hazard(const char *set0, ...) {
+  write_file(fzt_path(tmpdir, "c.cfg"), base_cfg);
+  const char *args[32] = {"hazard", "c.cfg", "-o", "z.h5"};
+  int n = 4;
+  va_list ap;
+  va_start(ap, set0);
+  for (const char *s = set0; s && n < 30; s = va_arg(ap, const char *)) {
+    args[n++] = "--set";
+    args[n++] = s;
+  }
+  va_end(ap);
+  args[n] = NULL;
+  char out[600], err[600];
+  snprintf(out, sizeof out, "%s/.stdout", tmpdir);
+  snprintf(err, sizeof err, "%s/.stderr", tmpdir);
+  const pid_t pid = fzt_spawn(tmpdir, out, err, 0, args);
+  int ws;
+  cr_assert_eq(waitpid(pid, &ws, 0), pid);
+  run_result r = {
+      .status = WIFEXITED(ws) ? WEXITSTATUS(ws) : -1, .out = read_file(out), .err = read_file(err)};
+  cr_assert_not_null(r.out);
+  cr_assert_not_null(r.err);
+  return r;
+}
+
+/* Root string attribute name of tmpdir/z.h5 (malloc'd; the test fails when absent). */
+static char *attr(const char *name) {
+  hid_t f = H5Fopen(fzt_path(tmpdir, "z.h5"), H5F_ACC_RDONLY, H5P_DEFAULT);
+  cr_assert(f >= 0, "cannot open z.h5");
+  char *v = fz_zonefile_attr_string(f, name);
+  H5Fclose(f);
+  cr_assert_not_null(v, "z.h5 has no string attribute %s", name);
+  return v;
+}
+
+/* Run the base scenario with one override and expect it to succeed with a warning holding
+ * each of the NULL-terminated fragments, on stderr and in the file's input_warnings. */
+static void expect_input_warning(const char *set, const char *frag0, ...) {
+  run_result r = hazard(set, NULL);
+  cr_assert_eq(r.status, 0, "a warning is not an error: %s", r.err);
+  char *stored = attr("input_warnings");
+  va_list ap;
+  va_start(ap, frag0);
+  for (const char *f = frag0; f; f = va_arg(ap, const char *)) {
+    cr_expect(strstr(r.err, f) != NULL, "'%s' not on stderr: %s", f, r.err);
+    cr_expect(strstr(stored, f) != NULL, "'%s' not in input_warnings: %s", f, stored);
+  }
+  va_end(ap);
+  cr_expect(strstr(r.err, "fragzone hazard: warning: --set ") != NULL,
+            "the warning names where the value was given: %s", r.err);
+  free(stored);
+  run_free(&r);
+}
+
+/* ------------------------------------------------------------------ */
+/* Provenance                                                          */
+/* ------------------------------------------------------------------ */
+
+Test(provenance, zone_file_records_the_commit_the_program_was_built_from) {
+  /* make test rebuilds the program when `git describe` changes (Makefile, "provenance") */
+  char cmd[700], want[128] = "unknown (not a git checkout)";
+  snprintf(cmd, sizeof cmd,
+           "cd '%s' && [ \"$(git rev-parse --show-toplevel 2>/dev/null)\" = \"$(pwd -P)\" ] && "
+           "git describe --always --dirty 2>/dev/null",
+           getenv("FZ_ROOT"));
+  FILE *p = popen(cmd, "r");
+  cr_assert_not_null(p);
+  char line[128] = "";
+  if (fgets(line, sizeof line, p) && line[0]) {
+    line[strcspn(line, "\n")] = '\0';
+    snprintf(want, sizeof want, "%s", line);
+  }
+  pclose(p);
+  run_result r = hazard(NULL);
+  cr_assert_eq(r.status, 0, "%s", r.err);
+  char *commit = attr("fragzone_commit");
+  cr_expect_str_eq(commit, want);
+  free(commit);
+  run_free(&r);
+}
+
+Test(provenance, zone_file_records_the_simd_build_this_cpu_runs) {
+  run_result r = hazard(NULL);
+  cr_assert_eq(r.status, 0, "%s", r.err);
+  char *simd = attr("simd_path");
+  cr_expect_str_eq(simd, fz_aero_simd_path());
+#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__)
+  /* the loader's choice among the clones of src/physics/aero.c, asked of the CPU here */
+  __builtin_cpu_init();
+  const char *want = __builtin_cpu_supports("x86-64-v4")   ? "x86-64-v4 (AVX-512)"
+                     : __builtin_cpu_supports("x86-64-v3") ? "x86-64-v3 (AVX2, FMA)"
+                                                           : "x86-64 (SSE2)";
+  cr_expect_str_eq(simd, want);
+#endif
+  free(simd);
+  run_free(&r);
+}
+
+Test(provenance, zone_file_records_the_library_versions) {
+  run_result r = hazard(NULL);
+  cr_assert_eq(r.status, 0, "%s", r.err);
+  unsigned maj, min, rel;
+  cr_assert(H5get_libversion(&maj, &min, &rel) >= 0);
+  char want[64];
+  snprintf(want, sizeof want, "%u.%u.%u", maj, min, rel);
+  char *v = attr("lib_hdf5");
+  cr_expect_str_eq(v, want);
+  free(v);
+  v = attr("lib_sundials");
+  cr_expect_str_eq(v, SUNDIALS_VERSION);
+  free(v);
+  snprintf(want, sizeof want, "%d.%d.%d", LIBCONFIG_VER_MAJOR, LIBCONFIG_VER_MINOR,
+           LIBCONFIG_VER_REVISION);
+  v = attr("lib_libconfig");
+  cr_expect_str_eq(v, want);
+  free(v);
+  v = attr("lib_jansson");
+  cr_expect_str_eq(v, jansson_version_str());
+  free(v);
+  run_free(&r);
+}
+
+Test(provenance, zone_file_records_the_machine_and_its_cores) {
+  run_result r = hazard(NULL);
+  cr_assert_eq(r.status, 0, "%s", r.err);
+  struct utsname u;
+  cr_assert_eq(uname(&u), 0);
+  char want[400];
+  snprintf(want, sizeof want, "%s %s %s, host %s", u.sysname, u.release, u.machine, u.nodename);
+  char *m = attr("machine");
+  cr_expect_str_eq(m, want);
+  free(m);
+  hid_t f = H5Fopen(fzt_path(tmpdir, "z.h5"), H5F_ACC_RDONLY, H5P_DEFAULT);
+  long long cores = 0;
+  cr_assert(H5LTget_attribute_long_long(f, "/", "cores", &cores) >= 0);
+  H5Fclose(f);
+  cr_expect_eq(cores, sysconf(_SC_NPROCESSORS_ONLN));
+  run_free(&r);
+}
+
+Test(provenance, resolved_config_holds_the_hazard_defaults_not_written) {
+  /* the base config sets no solver key: a hazard run's own rtol and atol_q (build_hazard.c)
+   * and the schema's defaults of keys not written (zone.e_crit 79 J) are what ran */
+  run_result r = hazard(NULL);
+  cr_assert_eq(r.status, 0, "%s", r.err);
+  char *c = attr("config_resolved");
+  cr_expect(strstr(c, "\nsolver.rtol = 0.001\n") != NULL, "%s", c);
+  cr_expect(strstr(c, "\nsolver.atol_q = 2.0000000000000002e-05\n") != NULL, "%s", c);
+  cr_expect(strstr(c, "\nzone.e_crit = 79\n") != NULL, "%s", c);
+  free(c);
+  run_free(&r);
+}
+
+Test(provenance, resolved_config_holds_an_override) {
+  run_result r = hazard("zone.e_crit=80", NULL);
+  cr_assert_eq(r.status, 0, "%s", r.err);
+  char *c = attr("config_resolved");
+  cr_expect(strstr(c, "\nzone.e_crit = 80\n") != NULL, "%s", c);
+  free(c);
+  run_free(&r);
+}
+
+Test(provenance, report_prints_the_provenance_read_from_the_file) {
+  run_result h = hazard(NULL);
+  cr_assert_eq(h.status, 0, "%s", h.err);
+  char *commit = attr("fragzone_commit"), *simd = attr("simd_path");
+  run_result t = run("report", "z.h5", NULL);
+  cr_assert_eq(t.status, 0, "%s", t.err);
+  char want[256];
+  snprintf(want, sizeof want, "fragzone_commit          %s\n", commit);
+  cr_expect(strstr(t.out, want) != NULL, "%s", t.out);
+  snprintf(want, sizeof want, "simd_path                %s\n", simd);
+  cr_expect(strstr(t.out, want) != NULL, "%s", t.out);
+  run_result j = run("report", "z.h5", "--json", NULL);
+  cr_assert_eq(j.status, 0, "%s", j.err);
+  snprintf(want, sizeof want, "\"fragzone_commit\": \"%s\"", commit);
+  cr_expect(strstr(j.out, want) != NULL, "%s", j.out);
+  cr_expect(strstr(j.out, "\"config_resolved\": \"munition.burst = ") != NULL, "%s", j.out);
+  free(commit);
+  free(simd);
+  run_free(&h);
+  run_free(&t);
+  run_free(&j);
+}
+
+Test(provenance, version_names_the_commit) {
+  run_result r = run("--version", NULL);
+  cr_assert_eq(r.status, 0);
+  char want[160];
+  snprintf(want, sizeof want, "fragzone %s (commit %s)\n", FZ_VERSION, fz_provenance_commit());
+  cr_expect_str_eq(r.out, want);
+  run_free(&r);
+}
+
+/* ------------------------------------------------------------------ */
+/* Plausibility of the inputs                                          */
+/* ------------------------------------------------------------------ */
+
+Test(provenance, plausible_inputs_give_no_input_warning) {
+  run_result r = hazard(NULL);
+  cr_assert_eq(r.status, 0, "%s", r.err);
+  char *w = attr("input_warnings");
+  cr_expect_str_eq(w, "");
+  cr_expect(strstr(r.err, "warning: --set") == NULL && strstr(r.err, "warning: c.cfg") == NULL,
+            "%s", r.err);
+  free(w);
+  run_free(&r);
+}
+
+Test(provenance, fragment_density_above_20000_warns) {
+  expect_input_warning("fragments.rho_fragment=25000", "fragments.rho_fragment",
+                       "2.5e+04 kg/m^3 is outside the plausible 1000 to 20000", NULL);
+}
+
+Test(provenance, casing_density_below_1000_warns) {
+  expect_input_warning("segments.[1].rho_casing=500", "segments.[1].rho_casing",
+                       "500 kg/m^3 is outside the plausible 1000 to 20000", NULL);
+}
+
+Test(provenance, wall_under_half_a_millimetre_warns) {
+  /* the issue's 5 um wall, which gave "HFD 0.0 +- 0.0 m" without a word */
+  expect_input_warning("segments.[0].t_wall_mm=0.005", "segments.[0].t_wall_mm",
+                       "segment 0's wall at x0 is 0.005 mm thick, under the plausible 0.5 mm",
+                       NULL);
+}
+
+Test(provenance, wall_over_half_the_radius_warns) {
+  /* 20 mm of a 30 mm outer radius */
+  expect_input_warning("segments.[1].t_wall_mm=20", "segments.[1].t_wall_mm",
+                       "segment 1's wall at x1 is 20 mm thick, over half its outer radius (30 mm)",
+                       NULL);
+}
+
+Test(provenance, gurney_speed_below_300_m_s_warns) {
+  /* TNT with a Gurney constant of 300 m/s: V0 = 300 / sqrt(C/M + 1/2) near 150 m/s */
+  expect_input_warning("explosive.gurney=300.0", "explosive.gurney",
+                       "segment 0's Gurney speed V0 = ", "is outside the plausible 300 to 4000 m/s",
+                       NULL);
+}
+
+Test(provenance, gurney_speed_above_4000_m_s_warns) {
+  /* a Gurney constant of 8000 m/s (TNT's is 2440) and the 5 mm wall: V0 = 8000 / sqrt(C/M +
+   * 1/2) with C/M = 0.68 / 0.32, about 4960 m/s */
+  expect_input_warning("explosive.gurney=8000.0", "explosive.gurney",
+                       "is outside the plausible 300 to 4000 m/s", NULL);
+}
+
+/* ------------------------------------------------------------------ */
+/* Results to take with care: the run's summary and the report          */
+/* ------------------------------------------------------------------ */
+
+/* Run the base scenario with one override; expect exit 0 and a warning holding frag in the
+ * run's summary (stderr), in `report` and in `report --json`'s warnings. */
+static void expect_result_warning(const char *set, const char *frag) {
+  run_result h = hazard(set, NULL);
+  cr_assert_eq(h.status, 0, "a warning is not an error: %s", h.err);
+  cr_expect(strstr(h.err, "fragzone hazard: warning: ") != NULL && strstr(h.err, frag) != NULL,
+            "'%s' not in the summary: %s", frag, h.err);
+  run_result t = run("report", "z.h5", NULL);
+  cr_assert_eq(t.status, 0, "%s", t.err);
+  cr_expect(strstr(t.out, "  warning: ") != NULL && strstr(t.out, frag) != NULL,
+            "'%s' not in the report: %s", frag, t.out);
+  run_result j = run("report", "z.h5", "--json", NULL);
+  cr_assert_eq(j.status, 0, "%s", j.err);
+  const char *w = strstr(j.out, "\"warnings\": [");
+  cr_expect(w && strstr(w, frag) != NULL, "'%s' not in the JSON warnings: %s", frag, j.out);
+  run_free(&h);
+  run_free(&t);
+  run_free(&j);
+}
+
+Test(provenance, a_metric_beyond_the_grid_warns) {
+  /* a 100 m map against the cylinder's 371 m maximum range (the rings reach 600 m) */
+  expect_result_warning("zone.half_extent=100.0", "max_range_m = 371.");
+}
+
+Test(provenance, the_grid_holding_every_fragment_gives_no_beyond_grid_warning) {
+  run_result h = hazard(NULL);
+  cr_assert_eq(h.status, 0, "%s", h.err);
+  cr_expect(strstr(h.err, "beyond the grid") == NULL, "%s", h.err);
+  run_free(&h);
+}
+
+Test(provenance, failed_flights_warn) {
+  /* 5 steps a flight: every flight fails (test_hazard_cli.c) */
+  expect_result_warning("solver.max_steps=5", "32 of 32 flights failed: CV_");
+}
+
+Test(provenance, a_relative_standard_error_above_10_percent_warns) {
+  /* 16 samples a segment: the HFD's jackknife error is far above 10 % */
+  expect_result_warning("zone.e_crit=79", "a relative standard error of ");
+}
+
+Test(provenance, report_lists_the_input_warnings_kept_in_the_file) {
+  run_result h = hazard("fragments.rho_fragment=25000", NULL);
+  cr_assert_eq(h.status, 0, "%s", h.err);
+  run_result t = run("report", "z.h5", NULL);
+  cr_assert_eq(t.status, 0, "%s", t.err);
+  cr_expect(strstr(t.out, "  warning: input: --set fragments.rho_fragment=25000: "
+                          "fragments.rho_fragment: a fragment density of 2.5e+04 kg/m^3") != NULL,
+            "%s", t.out);
+  run_free(&h);
+  run_free(&t);
+}
