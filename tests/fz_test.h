@@ -154,17 +154,9 @@ static inline pid_t fzt_spawn(const char *dir, const char *out_path, const char 
   return pid;
 }
 
-/* Run $FZ_PROG with the NULL-terminated arguments in dir; stdout and stderr captured (through
- * dir/.stdout and dir/.stderr, removed afterwards). */
-static inline run_result fzt_run(const char *dir, const char *arg0, ...) {
-  const char *args[64];
-  int n = 0;
-  va_list ap;
-  va_start(ap, arg0);
-  for (const char *a = arg0; a && n < 62; a = va_arg(ap, const char *))
-    args[n++] = a;
-  va_end(ap);
-  args[n] = NULL;
+/* Run $FZ_PROG with the NULL-terminated argument list args in dir; stdout and stderr captured
+ * (through dir/.stdout and dir/.stderr, removed afterwards). */
+static inline run_result fzt_runv(const char *dir, const char *const *args) {
   char out_path[600], err_path[600];
   snprintf(out_path, sizeof out_path, "%s/.stdout", dir);
   snprintf(err_path, sizeof err_path, "%s/.stderr", dir);
@@ -179,6 +171,19 @@ static inline run_result fzt_run(const char *dir, const char *arg0, ...) {
   remove(out_path);
   remove(err_path);
   return r;
+}
+
+/* fzt_runv with the arguments given one by one, NULL-terminated. */
+static inline run_result fzt_run(const char *dir, const char *arg0, ...) {
+  const char *args[64];
+  int n = 0;
+  va_list ap;
+  va_start(ap, arg0);
+  for (const char *a = arg0; a && n < 62; a = va_arg(ap, const char *))
+    args[n++] = a;
+  va_end(ap);
+  args[n] = NULL;
+  return fzt_runv(dir, args);
 }
 
 static inline void run_free(run_result *r) {

@@ -25,7 +25,6 @@
 #include <stdlib.h>
 #include <string.h>
 #include <sys/utsname.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
 static char tmpdir[256];
@@ -68,17 +67,7 @@ static run_result hazard(const char *set0, ...) {
   }
   va_end(ap);
   args[n] = NULL;
-  char out[600], err[600];
-  snprintf(out, sizeof out, "%s/.stdout", tmpdir);
-  snprintf(err, sizeof err, "%s/.stderr", tmpdir);
-  const pid_t pid = fzt_spawn(tmpdir, out, err, 0, args);
-  int ws;
-  cr_assert_eq(waitpid(pid, &ws, 0), pid);
-  run_result r = {
-      .status = WIFEXITED(ws) ? WEXITSTATUS(ws) : -1, .out = read_file(out), .err = read_file(err)};
-  cr_assert_not_null(r.out);
-  cr_assert_not_null(r.err);
-  return r;
+  return fzt_runv(tmpdir, args);
 }
 
 /* Root string attribute name of tmpdir/z.h5 (malloc'd; the test fails when absent). */
