@@ -6,7 +6,8 @@
 #   make bench      benchmarks (figures on stdout)
 #   make validate   every validation row against its published reference (docs/validation.md)
 #   make validate-plots  the same, then the figures of docs/validation.md into out/validation/
-#   make demo       the main job: hazard run on configs/demo.cfg, map, summary
+#   make demo       the main job: hazard run on configs/demo.cfg, map, summary, study report
+#   make report ZONE=z.h5 [OUT=name]  the study report name.html and name.pdf of a zone file
 #   make paper      the source paper's sweeps and figures 6-16
 #   make deps       install missing Debian packages (scripts/install-deps.sh)
 
@@ -110,7 +111,7 @@ endif
 # the serial build's serves bin/fragzone-mpi too)
 EXPORT_PROG := $(if $(filter 1,$(MPI)),,$(dir $(PROG))fragzone-export)
 
-.PHONY: all test lint format bench validate validate-plots demo paper deps clean check-symbols
+.PHONY: all test lint format bench validate validate-plots demo report paper deps clean check-symbols
 
 all: $(LIB) $(PROG) $(EXPORT_PROG)
 	@mkdir -p lib && cp $(LIB) $(LIB_OUT)
@@ -162,6 +163,7 @@ $(VAL_BIN): $(BUILD)/validate/main.o $(VAL_OBJ) $(LIB)
 # Tests find the program and the data through these variables.
 test: $(PROG) $(EXPORT_PROG) $(TEST_BIN)
 	FZ_PROG=$(abspath $(PROG)) FZ_ROOT=$(CURDIR) $(TEST_BIN) --jobs 2 $(TESTFLAGS)
+	FZ_PROG=$(abspath $(PROG)) FZ_ROOT=$(CURDIR) sh tests/test_report.sh
 
 check-symbols: $(LIB)
 	@bad=$$(nm -g --defined-only $(LIB) | awk 'NF==3 && $$2 ~ /[TDBR]/ {print $$3}' | grep -v '^fz_' || true); \
@@ -192,12 +194,23 @@ validate-plots: $(VAL_BIN)
 	$(VAL_BIN) -o out/validation || [ $$? -eq 1 ]
 	/usr/bin/python3 scripts/plot_validation.py out/validation
 
-# The main job on the shipped small scenario: zone file, danger-zone map, summary.
+# The main job on the shipped small scenario: zone file (with /fragments), danger-zone map,
+# summary, and the study report out/demo_report.html and out/demo_report.pdf.
 demo: $(PROG)
 	mkdir -p out
-	$(PROG) hazard configs/demo.cfg -o out/demo.h5
+	$(PROG) hazard configs/demo.cfg --fragments -o out/demo.h5
 	/usr/bin/python3 scripts/plot_zone.py out/demo.h5 -o out --prefix demo
 	$(PROG) report out/demo.h5
+	/usr/bin/python3 scripts/report.py out/demo.h5 --html out/demo_report.html \
+	  --pdf out/demo_report.pdf --fragzone $(PROG)
+
+# The study report of any zone file: make report ZONE=out/x.h5 [OUT=out/x_report] writes
+# OUT.html and OUT.pdf (scripts/report.py; COMPARE=other.h5 adds its metrics beside).
+OUT ?= $(basename $(ZONE))_report
+report: $(PROG)
+	@[ -n "$(ZONE)" ] || { echo "make report: give ZONE=zone.h5 (and OUT=name, without .html)"; exit 2; }
+	/usr/bin/python3 scripts/report.py $(ZONE) --html $(OUT).html --pdf $(OUT).pdf \
+	  --fragzone $(PROG) $(if $(COMPARE),--compare $(COMPARE))
 
 # The source paper's scenarios and figures 6 to 16.
 paper: $(PROG)

@@ -46,6 +46,7 @@ import numpy as np  # noqa: E402
 from matplotlib.colors import LogNorm, Normalize  # noqa: E402
 from matplotlib.lines import Line2D  # noqa: E402
 from mpl_toolkits.axes_grid1.anchored_artists import AnchoredSizeBar  # noqa: E402
+from zone_h5 import nice_length, open_zone  # noqa: E402
 
 DEFAULTS = {"e_crit": 79.0, "density_crit": 1 / 55.7, "p_lethal": 0.5}
 
@@ -130,16 +131,7 @@ def pm(value, se):
 
 def load(path):
     """Read everything the plots need; exit 2 when path is not a fragzone hazard file."""
-    if not os.path.isfile(path):
-        fail(f"{path}: no such file")
-    try:
-        f = h5py.File(path, "r")
-    except OSError as e:
-        fail(f"{path}: not an HDF5 file ({e})")
-    with f:
-        for name in REQUIRED:
-            if name not in f or not isinstance(f[name], h5py.Dataset):
-                fail(f"{path}: not a fragzone hazard file: missing dataset /{name}")
+    with open_zone(path, REQUIRED, fail) as f:
         z = {"path": path}
         for group in ("grids/cartesian", "grids/polar", "profiles"):
             for name, ds in f[group].items():
@@ -190,16 +182,6 @@ def load(path):
     xe, ye = z["cartesian/x_edges"], z["cartesian/y_edges"]
     z["centre"] = (0.5 * (xe[0] + xe[-1]), 0.5 * (ye[0] + ye[-1]))
     return z
-
-
-def nice_length(span):
-    """A round scale-bar length (1, 2 or 5 x 10^k m) near a fifth of span."""
-    target = span / 5.0
-    k = 10 ** math.floor(math.log10(target))
-    for m in (5, 2, 1):
-        if m * k <= target:
-            return m * k
-    return k
 
 
 def criterion_text(z):

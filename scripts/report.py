@@ -1,0 +1,806 @@
+#!/usr/bin/python3
+"""The study report of a fragzone hazard run: one HTML page (figures as SVG inside it) and,
+from the same HTML, a PDF.
+
+Usage:
+  scripts/report.py ZONE.h5 --html OUT.html [--pdf OUT.pdf] [--compare OTHER.h5]
+                    [--fragzone PROGRAM]
+
+The report holds the scenario (munition, explosive, the segments with casing and charge mass,
+Gurney V0, Taylor angle, Mott mu and fragment count, a drawing of the munition's profile and
+of its attitude above the ground), the criteria and their sources (docs/model.md sec. 8.11,
+docs/ground-and-criteria.md sec. 2), every /metrics dataset with its standard error, the
+danger-zone map with the criterion contours traced on the grids (the HFD criterion, P = p_lethal
+and P = 0.01 from the polar hit probability, the hazardous ground density 1/A_haz from the
+Cartesian grid), the worst sectors as wedges, a north arrow (+y; fragzone's Earth frame has x
+east, y north when the config's azimuths are read as compass bearings from east) and the munition
+axis, a far-tail map to the maximum range, the profiles with their standard errors, energy
+against range, the mass distribution, the model and its known limits (docs/model.md,
+docs/validation.md), the provenance (build, libraries, machine, command, the resolved
+configuration) and the warnings, which come from `fragzone report --json` (the program's own
+checks, src/io/warnings.c), so the report and the run summary say the same.
+
+--compare OTHER.h5 adds a table of the metrics of OTHER.h5 (for example the same scenario run
+with simulation.aero = "point-mass", the 3DOF practice) beside this run's, with their ratio.
+
+The PDF is written by WeasyPrint (Debian package weasyprint) from the same HTML. Colours are the
+Okabe-Ito palette (safe for the common colour-vision deficiencies), the same criterion in the
+same colour and line style in every figure.
+
+Exit status 2, with a message naming the file and what is missing, when ZONE.h5 (or OTHER.h5)
+is not a fragzone hazard file; 1 when the PDF cannot be written. Run with Debian's
+/usr/bin/python3 (python3-h5py, -matplotlib, -numpy; weasyprint for --pdf).
+"""
+import argparse
+import base64
+import html
+import io
+import json
+import math
+import os
+import re
+import subprocess
+import sys
+
+import h5py
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+from matplotlib.colors import LogNorm  # noqa: E402
+from matplotlib.patches import Polygon, Rectangle, Wedge  # noqa: E402
+from zone_h5 import nice_length, open_zone  # noqa: E402
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+
+# Okabe-Ito (B. Wong, "Points of view: Color blindness", Nature Methods 8, 441, 2011)
+OI = {"black": "#000000", "orange": "#E69F00", "sky": "#56B4E9", "green": "#009E73",
+      "yellow": "#F0E442", "blue": "#0072B2", "vermillion": "#D55E00", "purple": "#CC79A7"}
+# one colour and line style per criterion, in every figure
+STYLE = {
+    "hfd": dict(color=OI["vermillion"], ls="-", lw=2.0),
+    "ground": dict(color=OI["green"], ls="--", lw=1.8),
+    "lethal": dict(color=OI["blue"], ls="-", lw=2.0),
+    "p01": dict(color=OI["purple"], ls=":", lw=2.0),
+    "range": dict(color=OI["sky"], ls="-.", lw=1.5),
+    "axis": dict(color=OI["black"], ls="-", lw=1.5),
+}
+WEDGE = {"hfd": OI["orange"], "lethal": OI["sky"]}
+
+plt.rcParams.update({"font.size": 9, "axes.titlesize": 10, "legend.fontsize": 7.5,
+                     "svg.fonttype": "path", "figure.dpi": 100})
+
+REQUIRED = ["grids/cartesian/x_edges", "grids/cartesian/y_edges",
+            "grids/cartesian/density_hazard", "grids/cartesian/ke_mean",
+            "grids/cartesian/ke_max", "grids/polar/r_edges", "grids/polar/phi_edges",
+            "grids/polar/p_hit", "profiles/r", "profiles/density_hazard",
+            "profiles/density_hazard_se", "profiles/flux_target_hazard",
+            "profiles/flux_target_hazard_se", "profiles/p_hit", "profiles/p_hit_se",
+            "segments/x0", "segments/x1", "segments/r_out0", "segments/r_out1",
+            "segments/r_in0", "segments/r_in1", "segments/casing_mass",
+            "segments/charge_mass", "segments/v0", "segments/taylor_angle", "segments/mu",
+            "segments/count", "segments/samples", "segments/inert", "metrics/hfd_m"]
+FRAGMENT_KEYS = ["weight", "mass", "impact_x", "impact_y", "impact_energy", "status"]
+
+
+def fail(msg, status=2):
+    print(f"report.py: {msg}", file=sys.stderr)
+    sys.exit(status)
+
+
+def text_attr(obj, name, default=""):
+    v = obj.attrs.get(name, default)
+    if isinstance(v, np.ndarray) and v.shape == ():
+        v = v[()]
+    return v.decode(errors="replace") if isinstance(v, bytes) else str(v)
+
+
+def num_attr(obj, name, default=math.nan):
+    try:
+        return float(obj.attrs[name])
+    except (KeyError, TypeError, ValueError):
+        return default
+
+
+def resolved(text):
+    """config_resolved ("key = value" lines) as a dict of strings."""
+    out = {}
+    for line in text.splitlines():
+        k, sep, v = line.partition(" = ")
+        if sep:
+            out[k.strip()] = v.strip()
+    return out
+
+
+def vec(s, n):
+    nums = re.findall(r"[-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?", s or "")
+    v = [float(x) for x in nums[:n]]
+    return v + [0.0] * (n - len(v))
+
+
+def load(path):
+    """Everything the report needs from zone file path (exit 2 when it is not one)."""
+    with open_zone(path, REQUIRED, fail) as f:
+        z = {"path": path, "attrs": {}, "metrics": {}}
+        for k in f.attrs:
+            v = f.attrs[k]
+            z["attrs"][k] = text_attr(f, k) if isinstance(v, (bytes, str)) else v
+        for group in ("grids/cartesian", "grids/polar", "profiles", "segments"):
+            for name, ds in f[group].items():
+                if isinstance(ds, h5py.Dataset):
+                    z[f"{group.split('/')[-1]}/{name}"] = np.asarray(ds[()], dtype=float)
+        for name, ds in f["metrics"].items():
+            if isinstance(ds, h5py.Dataset) and ds.shape == ():
+                z["metrics"][name] = {
+                    "value": float(ds[()]), "se": num_attr(ds, "se"),
+                    "beyond": bool(ds.attrs.get("beyond_grid", 0)),
+                    "edge": bool(ds.attrs.get("ring_edge", 0)),
+                    "exact": bool(ds.attrs.get("exact", 0)),
+                    "units": text_attr(ds, "units"), "description": text_attr(ds, "description")}
+        z["fragments"] = None
+        if "fragments" in f:
+            g = f["fragments"]
+            if all(k in g for k in FRAGMENT_KEYS):
+                z["fragments"] = {k: np.asarray(g[k][()], dtype=float) for k in FRAGMENT_KEYS}
+    a = z["attrs"]
+    if "config_resolved" not in a:
+        fail(f"{path}: no config_resolved attribute (a zone file written before fragzone "
+             "recorded its provenance: run the scenario again)")
+    z["cfg"] = resolved(a["config_resolved"])
+    xe, ye = z["cartesian/x_edges"], z["cartesian/y_edges"]
+    z["centre"] = (0.5 * (xe[0] + xe[-1]), 0.5 * (ye[0] + ye[-1]))
+    z["e_crit"] = float(a.get("e_crit_J", 79.0))
+    z["a_haz"] = float(a.get("hazard_area_m2", 55.7))
+    z["a_t"] = float(a.get("a_target_m2", 0.58))
+    z["p_l"] = float(a.get("p_lethal", 0.5))
+    # the HFD criterion lambda = A_T / A_haz as a hit probability (docs/ground-and-criteria.md 2)
+    z["p_hfd"] = 1.0 - math.exp(-z["a_t"] / z["a_haz"])
+    return z
+
+
+def fragzone_json(prog, path):
+    """`fragzone report --json` of path: the metrics as the program prints them, and its
+    warnings (src/io/warnings.c)."""
+    try:
+        r = subprocess.run([prog, "report", path, "--json"], capture_output=True, text=True,
+                           check=False)
+    except OSError as e:
+        fail(f"cannot run {prog} ({e}): give the program with --fragzone", 1)
+    if r.returncode != 0:
+        fail(f"{prog} report {path} failed: {r.stderr.strip()}", r.returncode)
+    return json.loads(r.stdout)
+
+
+# ---------------------------------------------------------------- figures
+
+def svg(fig):
+    """fig as an <img> of its SVG (embedded: no file beside the HTML)."""
+    buf = io.BytesIO()
+    fig.savefig(buf, format="svg", bbox_inches="tight", dpi=200)
+    plt.close(fig)
+    data = base64.b64encode(buf.getvalue()).decode()
+    return f'<img class="fig" src="data:image/svg+xml;base64,{data}" alt="">'
+
+
+def metric(z, name):
+    m = z["metrics"].get(name)
+    return m["value"] if m and math.isfinite(m["value"]) else math.nan
+
+
+def polar_xy(z, values):
+    """Ring x sector values on Cartesian coordinates of the cell centres, the first sector
+    repeated after the last so contours close around the burst point."""
+    r = 0.5 * (z["polar/r_edges"][:-1] + z["polar/r_edges"][1:])
+    ph = 0.5 * (z["polar/phi_edges"][:-1] + z["polar/phi_edges"][1:])
+    ph = np.append(ph, ph[0] + 2 * math.pi)
+    v = np.concatenate([values, values[:, :1]], axis=1)
+    R, P = np.meshgrid(r, ph, indexing="ij")
+    cx, cy = z["centre"]
+    return cx + R * np.cos(P), cy + R * np.sin(P), v
+
+
+def worst_sector(z, level):
+    """(phi0, phi1) of the sector whose polar p_hit reaches level farthest out, or None."""
+    p = z["polar/p_hit"]
+    re_ = z["polar/r_edges"]
+    best, k_best = -1.0, None
+    for k in range(p.shape[1]):
+        idx = np.nonzero(p[:, k] >= level)[0]
+        if idx.size and re_[idx[-1] + 1] > best:
+            best, k_best = re_[idx[-1] + 1], k
+    if k_best is None:
+        return None
+    ph = z["polar/phi_edges"]
+    return ph[k_best], ph[k_best + 1]
+
+
+def draw_criteria(ax, z, legend):
+    """The criterion contours traced on the grids, the worst-sector wedges and the axis."""
+    cx, cy = z["centre"]
+    X, Y, P = polar_xy(z, z["polar/p_hit"])
+    for key, level, label in (
+            ("hfd", z["p_hfd"], f"HFD criterion: {z['a_t']:g} m² / {z['a_haz']:g} m² "
+                                f"expected hazardous hits (P = {z['p_hfd']:.4f})"),
+            ("lethal", z["p_l"], f"P(hit) = {z['p_l']:g} (lethal radius)"),
+            ("p01", 0.01, "P(hit) = 0.01")):
+        if np.nanmax(P) >= level:
+            ax.contour(X, Y, P, levels=[level], colors=STYLE[key]["color"],
+                       linestyles=STYLE[key]["ls"], linewidths=STYLE[key]["lw"])
+            legend.append((STYLE[key], label))
+    xe, ye = z["cartesian/x_edges"], z["cartesian/y_edges"]
+    xc, yc = 0.5 * (xe[:-1] + xe[1:]), 0.5 * (ye[:-1] + ye[1:])
+    dh = z["cartesian/density_hazard"]
+    if np.nanmax(dh) >= 1 / z["a_haz"]:
+        ax.contour(xc, yc, dh, levels=[1 / z["a_haz"]], colors=STYLE["ground"]["color"],
+                   linestyles=STYLE["ground"]["ls"], linewidths=STYLE["ground"]["lw"])
+        legend.append((STYLE["ground"], f"hazardous ground density 1 / {z['a_haz']:g} m²"))
+    for key, name, level in (("hfd", "hfd_sector_m", z["p_hfd"]),
+                             ("lethal", "lethal_radius_sector_m", z["p_l"])):
+        r = metric(z, name)
+        sec = worst_sector(z, level)
+        if math.isfinite(r) and r > 0 and sec:
+            # the lethal wedge lies inside the HFD one, so it is opaque and hatched
+            ax.add_patch(Wedge((cx, cy), r, math.degrees(sec[0]), math.degrees(sec[1]),
+                               facecolor=WEDGE[key], edgecolor=OI["black"], lw=0.8,
+                               alpha=0.55 if key == "hfd" else 0.9,
+                               hatch=None if key == "hfd" else "////"))
+            legend.append((dict(color=WEDGE[key], ls="-", lw=6),  # a band: the wedge's colour
+                           f"worst sector: {name} = {r:.1f} m"))
+
+
+def draw_axis_and_north(ax, z, half):
+    """Munition axis (base to nose, in plan view) through the burst point, and a north arrow."""
+    cx, cy = z["centre"]
+    az = math.radians(float(z["cfg"].get("munition.azimuth_deg", "0")))
+    el = math.radians(float(z["cfg"].get("munition.elevation_deg", "0")))
+    L = 0.25 * half
+    dx, dy = math.cos(az) * math.cos(el), math.sin(az) * math.cos(el)
+    if math.hypot(dx, dy) < 1e-6:  # vertical: the axis is a point in plan view
+        ax.plot([cx], [cy], marker="o", mfc="none", mec=OI["black"], ms=9)
+    else:
+        ax.annotate("", xy=(cx + L * dx, cy + L * dy), xytext=(cx - L * dx, cy - L * dy),
+                    arrowprops=dict(arrowstyle="-|>", color=OI["black"], lw=1.5))
+        ax.text(cx + 1.1 * L * dx, cy + 1.1 * L * dy + 0.03 * half, "nose", fontsize=7,
+                ha="center", va="bottom")
+    ax.plot([cx], [cy], marker="+", color=OI["black"], ms=10, mew=1.5)
+    # north arrow at the top right, in axes coordinates
+    ax.annotate("N", xy=(0.93, 0.96), xytext=(0.93, 0.80), xycoords="axes fraction",
+                textcoords="axes fraction", ha="center", va="center", fontsize=10,
+                fontweight="bold", arrowprops=dict(arrowstyle="-|>", color=OI["black"], lw=1.8))
+
+
+def scale_bar(ax, half):
+    bar = nice_length(2 * half)
+    x0, x1 = ax.get_xlim()
+    y0, y1 = ax.get_ylim()
+    bx, by = x0 + 0.05 * (x1 - x0), y0 + 0.05 * (y1 - y0)
+    ax.add_patch(Rectangle((bx, by), bar, 0.012 * (y1 - y0), color=OI["black"]))
+    ax.text(bx + bar / 2, by + 0.025 * (y1 - y0), f"{bar:g} m", ha="center", fontsize=8)
+
+
+def legend_box(ax, legend):
+    from matplotlib.lines import Line2D
+    handles = [Line2D([0], [0], color=s["color"], ls=s["ls"], lw=s["lw"],
+                      marker=s.get("marker"), ms=s.get("ms", 5)) for s, _ in legend]
+    # below the map, where it hides neither the criteria nor the north arrow
+    ax.legend(handles, [t for _, t in legend], loc="upper center", bbox_to_anchor=(0.5, -0.11),
+              ncol=2, framealpha=0.9)
+
+
+def near_half(z):
+    """Half width of the near map: the criteria readable (1.4 x the largest of the HFD, its
+    worst sector and the lethal radii, at least 20 m), within the grid."""
+    r = [metric(z, k) for k in ("hfd_m", "hfd_sector_m", "lethal_radius_sector_m",
+                                "lethal_radius_m", "hfd_ground_sector_m")]
+    r = max([x for x in r if math.isfinite(x)] + [10.0])
+    xe = z["cartesian/x_edges"]
+    return min(max(1.4 * r, 20.0), 0.5 * (xe[-1] - xe[0]))
+
+
+def map_figure(z, half, title, far=False):
+    fig, ax = plt.subplots(figsize=(6.6, 7.2))
+    xe, ye = z["cartesian/x_edges"], z["cartesian/y_edges"]
+    cx, cy = z["centre"]
+    dh = np.where(z["cartesian/density_hazard"] > 0, z["cartesian/density_hazard"], np.nan)
+    if np.isfinite(dh).any():
+        # the cells as an image inside the SVG (200 dpi): as vectors a 400 x 400 grid is
+        # 160,000 paths, which WeasyPrint takes minutes over; the lines stay vectors
+        im = ax.pcolormesh(xe, ye, dh, cmap="cividis", shading="flat", rasterized=True,
+                           norm=LogNorm(vmin=np.nanmin(dh), vmax=np.nanmax(dh)))
+        cb = fig.colorbar(im, ax=ax, shrink=0.8, pad=0.02)
+        cb.set_label(f"hazardous (>= {z['e_crit']:g} J) ground impacts per m² per event")
+        cb.ax.axhline(1 / z["a_haz"], color=STYLE["ground"]["color"], lw=2)
+    legend = []
+    if far:
+        ax.add_patch(Rectangle((xe[0], ye[0]), xe[-1] - xe[0], ye[-1] - ye[0], fill=False,
+                               ec=OI["black"], ls="--", lw=1))
+        if half > min(cx - xe[0], xe[-1] - cx, cy - ye[0], ye[-1] - cy):  # in view
+            legend.append((dict(color=OI["black"], ls="--", lw=1), "edge of the grid"))
+        fr = z["fragments"]
+        if fr is not None:
+            ok = fr["status"] == 0
+            haz = ok & (fr["impact_energy"] >= z["e_crit"])
+            many = len(fr["status"]) > 5000  # many points: an image, as the cells
+            ax.scatter(fr["impact_x"][ok & ~haz], fr["impact_y"][ok & ~haz], s=6,
+                       c=OI["sky"], marker="o", lw=0, rasterized=many)
+            ax.scatter(fr["impact_x"][haz], fr["impact_y"][haz], s=10, c=OI["vermillion"],
+                       marker="^", lw=0, rasterized=many)
+            legend.append((dict(color=OI["sky"], ls="none", lw=0, marker="o", ms=4),
+                           "impact point (/fragments)"))
+            legend.append((dict(color=OI["vermillion"], ls="none", lw=0, marker="^", ms=5),
+                           f"impact point, >= {z['e_crit']:g} J"))
+        for name, lbl in (("max_range_m", "max range"), ("range_q999_m", "99.9 % range")):
+            r = metric(z, name)
+            if math.isfinite(r) and r > 0:
+                ax.add_patch(plt.Circle((cx, cy), r, fill=False, **STYLE["range"]))
+                ax.text(cx, cy + r, f" {lbl} {r:.0f} m", fontsize=7, va="bottom",
+                        color=STYLE["range"]["color"])
+        legend.append((STYLE["range"], "range circles (max, 99.9 %)"))
+    draw_criteria(ax, z, legend)
+    ax.set_xlim(cx - half, cx + half)
+    ax.set_ylim(cy - half, cy + half)
+    ax.set_aspect("equal")
+    ax.set_xlabel("x (east) [m]")
+    ax.set_ylabel("y (north) [m]")
+    ax.set_title(title)
+    draw_axis_and_north(ax, z, half)
+    scale_bar(ax, half)
+    legend_box(ax, legend)
+    return svg(fig)
+
+
+def far_half(z):
+    """Half width of the far-tail map: the maximum range (beyond the grid too) and the worst
+    sector's HFD, with a margin."""
+    r = [metric(z, k) for k in ("max_range_m", "hfd_sector_m", "range_q999_m")]
+    return 1.1 * max([x for x in r if math.isfinite(x)] + [10.0])
+
+
+def close_half(z):
+    """Half width of the close-in map, where the lethal radius and its worst sector read:
+    2.5 x the larger of the two, at least 10 m."""
+    r = [metric(z, k) for k in ("lethal_radius_sector_m", "lethal_radius_m")]
+    return max(2.5 * max([x for x in r if math.isfinite(x)] + [0.0]), 10.0)
+
+
+def errorbars(ax, r, y, se, label, colour, marker):
+    ok = y > 0
+    ax.errorbar(r[ok], y[ok], yerr=np.minimum(se[ok], 0.999 * y[ok]), fmt=marker, ms=4,
+                color=colour, ecolor=colour, elinewidth=0.8, capsize=2, label=label)
+
+
+def profiles_figure(z):
+    r = z["profiles/r"]
+    fig, (a1, a2) = plt.subplots(1, 2, figsize=(9.0, 3.8))
+    errorbars(a1, r, z["profiles/density_hazard"], z["profiles/density_hazard_se"],
+              "hazardous ground density", OI["green"], "o")
+    errorbars(a1, r, z["profiles/flux_target_hazard"], z["profiles/flux_target_hazard_se"],
+              "hazardous target flux", OI["orange"], "s")
+    a1.axhline(1 / z["a_haz"], label=f"1 / {z['a_haz']:g} m²", **STYLE["ground"])
+    a1.set_yscale("log")
+    a1.set_ylabel("per m² per event")
+    errorbars(a2, r, z["profiles/p_hit"], z["profiles/p_hit_se"], "P(hit), ring average",
+              OI["black"], "o")
+    a2.axhline(z["p_hfd"], label=f"HFD criterion P = {z['p_hfd']:.4f}", **STYLE["hfd"])
+    a2.axhline(z["p_l"], label=f"P = {z['p_l']:g}", **STYLE["lethal"])
+    a2.set_yscale("log")
+    a2.set_ylabel("probability of a hazardous hit")
+    for ax in (a1, a2):
+        for name, key in (("hfd_m", "hfd"), ("lethal_radius_m", "lethal")):
+            v = metric(z, name)
+            if math.isfinite(v) and v > 0:
+                st = dict(STYLE[key])
+                st["lw"] = 1.0
+                ax.axvline(v, label=f"{name} {v:.1f} m", **st)
+        ax.set_xlabel("range from the burst point [m]")
+        ax.set_xscale("log")
+        ax.legend(loc="lower left")
+        ax.grid(alpha=0.3, which="both")
+    a1.set_title("densities, ± 1 standard error")
+    a2.set_title("hit probability, ± 1 standard error")
+    fig.tight_layout()
+    return svg(fig)
+
+
+def energy_figure(z):
+    fig, ax = plt.subplots(figsize=(6.6, 4.0))
+    fr = z["fragments"]
+    cx, cy = z["centre"]
+    if fr is not None and (fr["status"] == 0).any():
+        ok = fr["status"] == 0
+        rr = np.hypot(fr["impact_x"][ok] - cx, fr["impact_y"][ok] - cy)
+        e = np.maximum(fr["impact_energy"][ok], 1e-6)
+        m = fr["mass"][ok] * 1e3
+        sc = ax.scatter(rr, e, c=m, s=12, cmap="cividis", norm=LogNorm(), marker="o",
+                        edgecolors="none", rasterized=len(rr) > 5000)
+        fig.colorbar(sc, ax=ax, pad=0.02).set_label("fragment mass [g]")
+        ax.set_title("impact energy of each simulated fragment (/fragments)")
+    else:
+        xe, ye = z["cartesian/x_edges"], z["cartesian/y_edges"]
+        X, Y = np.meshgrid(0.5 * (xe[:-1] + xe[1:]) - cx, 0.5 * (ye[:-1] + ye[1:]) - cy)
+        rr = np.hypot(X, Y)
+        for key, col, mk, lbl in (("ke_max", OI["vermillion"], "^", "largest in the cell"),
+                                  ("ke_mean", OI["blue"], "o", "weighted mean in the cell")):
+            v = z["cartesian/" + key]
+            ok = v > 0
+            ax.scatter(rr[ok], v[ok], s=14, c=col, marker=mk, label=lbl, edgecolors="none",
+                       rasterized=ok.sum() > 5000)
+        ax.legend(loc="upper right")
+        ax.set_title("impact energy per grid cell (run with --fragments for each fragment)")
+    ax.axhline(z["e_crit"], label=f"E_crit {z['e_crit']:g} J", **STYLE["hfd"])
+    ax.text(ax.get_xlim()[0], z["e_crit"], f" {z['e_crit']:g} J", va="bottom",
+            color=STYLE["hfd"]["color"], fontsize=8)
+    ax.set_yscale("log")
+    ax.set_xlabel("impact range from the burst point [m]")
+    ax.set_ylabel("impact kinetic energy [J]")
+    ax.grid(alpha=0.3, which="both")
+    fig.tight_layout()
+    return svg(fig)
+
+
+def mass_figure(z):
+    """Mott's N(>m) per segment (docs/model.md eq. 7.6) and, with /fragments, the weighted
+    count of the simulated fragments heavier than m."""
+    fig, ax = plt.subplots(figsize=(6.6, 3.8))
+    m_min = float(z["cfg"].get("fragments.m_min_g", "0.1"))
+    m_max = float(z["cfg"].get("fragments.m_max_g", "2000"))
+    m = np.logspace(math.log10(m_min), math.log10(m_max), 200)
+    total = np.zeros_like(m)
+    colours = [OI["blue"], OI["orange"], OI["green"], OI["purple"], OI["sky"], OI["vermillion"]]
+    drawn = 0
+    for k in range(len(z["segments/mu"])):
+        mu, c = z["segments/mu"][k], z["segments/casing_mass"][k]
+        if z["segments/inert"][k] or mu <= 0:
+            continue
+        n = c / (2 * mu) * np.exp(-np.sqrt(m * 1e-3 / mu))
+        total += n
+        if drawn < 6:
+            ax.plot(m, n, color=colours[drawn % 6], lw=1, label=f"segment {k} (Mott, µ = "
+                    f"{mu * 1e3:.3g} g)")
+        drawn += 1
+    if drawn > 1:
+        ax.plot(m, total, color=OI["black"], lw=2, label="all segments (Mott)")
+    fr = z["fragments"]
+    if fr is not None and len(fr["mass"]):
+        rounds = float(z["attrs"].get("rounds", 1)) or 1.0
+        order = np.argsort(fr["mass"])[::-1]
+        ms, cum = fr["mass"][order] * 1e3, np.cumsum(fr["weight"][order]) / rounds
+        ax.step(ms, cum, where="post", color=OI["vermillion"], lw=1.5,
+                label="simulated fragments, weighted")
+    if drawn == 0 and fr is None:
+        ax.text(0.5, 0.5, "mass tables (no Mott µ) and no /fragments: nothing to draw",
+                transform=ax.transAxes, ha="center")
+    ax.set_xscale("log")
+    ax.set_yscale("log")
+    ax.set_xlabel("fragment mass m [g]")
+    ax.set_ylabel("fragments heavier than m, per event")
+    ax.legend(loc="lower left")
+    ax.grid(alpha=0.3, which="both")
+    fig.tight_layout()
+    return svg(fig)
+
+
+def munition_figure(z):
+    """The casing's profile (half section, mm) and the munition's attitude above the ground."""
+    fig, (a1, a2) = plt.subplots(1, 2, figsize=(9.0, 2.8), gridspec_kw={"width_ratios": [3, 2]})
+    s = z
+    for k in range(len(s["segments/x0"])):
+        x0, x1 = s["segments/x0"][k] * 1e3, s["segments/x1"][k] * 1e3
+        ro0, ro1 = s["segments/r_out0"][k] * 1e3, s["segments/r_out1"][k] * 1e3
+        ri0, ri1 = s["segments/r_in0"][k] * 1e3, s["segments/r_in1"][k] * 1e3
+        for sign in (1, -1):
+            a1.add_patch(Polygon([(x0, sign * ri0), (x1, sign * ri1), (x1, sign * ro1),
+                                  (x0, sign * ro0)], closed=True, fc="#999999",
+                                 ec=OI["black"], lw=0.8))
+            if not s["segments/inert"][k]:
+                a1.add_patch(Polygon([(x0, sign * ri0), (x1, sign * ri1), (x1, 0), (x0, 0)],
+                                     closed=True, fc=OI["yellow"], ec="none", alpha=0.8))
+        a1.text(0.5 * (x0 + x1), 0, str(k), ha="center", va="center", fontsize=7)
+    a1.plot([0], [0], marker="*", color=OI["vermillion"], ms=10)
+    a1.autoscale()
+    a1.set_aspect("equal")
+    a1.set_xlabel("axial position from the burst point [mm] (nose at +)")
+    a1.set_ylabel("radius [mm]")
+    a1.set_title("casing (grey) and fill (yellow), segment numbers; * burst point")
+    burst = vec(z["cfg"].get("munition.burst"), 3)
+    el = math.radians(float(z["cfg"].get("munition.elevation_deg", "0")))
+    L = max(s["segments/x1"].max() - s["segments/x0"].min(), 1e-3)
+    h = burst[2]
+    span = max(3 * L, 2.5 * h, 0.5)
+    a2.axhline(0, color="#7f5f3f", lw=3)
+    a2.fill_between([-span, span], -0.15 * span, 0, color="#d9c9a8")
+    # the casing's outline to scale, turned by the elevation about the burst point
+    top = [(s["segments/x0"][k], s["segments/r_out0"][k]) for k in range(len(s["segments/x0"]))]
+    top += [(s["segments/x1"][-1], s["segments/r_out1"][-1])]
+    outline = top + [(x, -r) for x, r in reversed(top)]
+    ce, se_ = math.cos(el), math.sin(el)
+    a2.add_patch(Polygon([(x * ce - r * se_, h + x * se_ + r * ce) for x, r in outline],
+                         closed=True, fc="#999999", ec=OI["black"], lw=0.8))
+    nose = s["segments/x1"].max()
+    a2.annotate("nose", xy=(nose * ce, h + nose * se_), xytext=(14, -14),
+                textcoords="offset points", fontsize=7, arrowprops=dict(arrowstyle="-", lw=0.6))
+    a2.plot([0], [h], marker="*", color=OI["vermillion"], ms=8)
+    a2.text(0.02, 0.95, f"burst {h:g} m above the ground, elevation {math.degrees(el):g}°",
+            transform=a2.transAxes, fontsize=7, va="top")
+    a2.set_xlim(-span, span)
+    a2.set_ylim(-0.15 * span, max(1.5 * h, 0.5 * span))
+    a2.set_aspect("equal")
+    a2.set_xlabel("along the axis' azimuth [m]")
+    a2.set_ylabel("height [m]")
+    a2.set_title("attitude (side view, to scale)")
+    fig.tight_layout()
+    return svg(fig)
+
+
+# ---------------------------------------------------------------- tables and text
+
+def esc(s):
+    return html.escape(str(s))
+
+
+def table(head, rows, cls=""):
+    out = [f'<table class="{cls}"><thead><tr>' + "".join(f"<th>{esc(h)}</th>" for h in head)
+           + "</tr></thead><tbody>"]
+    for r in rows:
+        out.append("<tr>" + "".join(c if str(c).startswith("<td") else f"<td>{esc(c)}</td>"
+                                    for c in r) + "</tr>")
+    out.append("</tbody></table>")
+    return "\n".join(out)
+
+
+def g6(v):
+    """A value as `fragzone report` prints it (%.6g), 'NaN' for none."""
+    return f"{v:.6g}" if math.isfinite(v) else "NaN"
+
+
+def metrics_rows(z, printed):
+    rows = []
+    for name in sorted(z["metrics"]):
+        m = z["metrics"][name]
+        pv = printed.get(name, {}).get("value") if isinstance(printed.get(name), dict) else None
+        se = "exact" if m["exact"] else (f"{m['se']:.4g}" if math.isfinite(m["se"]) else "")
+        rel = ("" if m["exact"] or not math.isfinite(m["se"]) or not m["value"]
+               else f"{100 * m['se'] / abs(m['value']):.1f} %")
+        flags = ", ".join(f for f, on in (("beyond the grid", m["beyond"]),
+                                          ("a ring's edge", m["edge"])) if on)
+        cell = (f'<td class="num" data-metric="{esc(name)}" data-value="{m["value"]!r}" '
+                f'data-printed="{esc(g6(pv) if pv is not None else "")}">{esc(g6(m["value"]))}</td>')
+        rows.append([name, cell, se, rel, m["units"], flags, m["description"]])
+    return rows
+
+
+def criteria_rows(z):
+    a, cfg = z["attrs"], z["cfg"]
+    default = {"zone.e_crit": "79", "zone.hazard_area": "55.700000000000003",
+               "zone.a_target": "0.57999999999999996", "zone.a_top": "0.10000000000000001",
+               "zone.h_target": "1.8", "zone.p_lethal": "0.5"}
+
+    def src(key, text):
+        given = cfg.get(key, default[key]) != default[key]
+        return ("set in this run's config (the default's source: " + text + ")") if given else text
+
+    return [
+        ["hazardous energy E_crit", f"{z['e_crit']:g} J",
+         src("zone.e_crit", "DDESB TP-12 (Zaker 1975): 58 ft-lb 'defines a hazardous "
+             "fragment'; 80 J is the AASTP/STANAG figure, not confirmed in a text we reached")],
+        ["hazardous fragment density", f"1 per {z['a_haz']:g} m²",
+         src("zone.hazard_area", "DDESB TP-12: (1/600) ft⁻², about a 1 % injury probability")],
+        ["target area A_T (standing person, side)", f"{z['a_t']:g} m²",
+         src("zone.a_target", "TP-12: 6.2 ft², standing man facing the explosion")],
+        ["target area A_top (from above)", f"{float(a.get('a_top_m2', 0.1)):g} m²",
+         src("zone.a_top", "fragzone's setting; no published value used")],
+        ["target height h_T", f"{float(a.get('h_target_m', 1.8)):g} m",
+         src("zone.h_target", "fragzone's setting (a standing person)")],
+        ["lethal probability P_L", f"{z['p_l']:g}", src("zone.p_lethal", "fragzone's setting")],
+        ["HFD criterion", f"λ = q_t A_T + q_g A_top < A_T / A_haz (P = {z['p_hfd']:.4f})",
+         "docs/ground-and-criteria.md sec. 2"],
+    ]
+
+
+def segments_rows(z):
+    s = z
+    rows = []
+    for k in range(len(s["segments/x0"])):
+        wall = 0.5 * ((s["segments/r_out0"][k] - s["segments/r_in0"][k])
+                      + (s["segments/r_out1"][k] - s["segments/r_in1"][k]))
+        rows.append([k, f"{s['segments/x0'][k] * 1e3:.1f} to {s['segments/x1'][k] * 1e3:.1f}",
+                     f"{2e3 * s['segments/r_out0'][k]:.1f} / {2e3 * s['segments/r_out1'][k]:.1f}",
+                     f"{wall * 1e3:.2f}", f"{s['segments/casing_mass'][k]:.4g}",
+                     f"{s['segments/charge_mass'][k]:.4g}",
+                     "inert" if s["segments/inert"][k] else f"{s['segments/v0'][k]:.0f}",
+                     f"{s['segments/taylor_angle'][k]:.2f}",
+                     f"{s['segments/mu'][k] * 1e3:.4g}" if s["segments/mu"][k] > 0 else "table",
+                     f"{s['segments/count'][k]:.4g}", f"{s['segments/samples'][k]:.0f}"])
+    return rows
+
+
+def doc_section(path, heading):
+    """The bullet list under heading in a docs/ file, as plain lines (empty if absent)."""
+    try:
+        text = open(os.path.join(ROOT, path), encoding="utf-8").read()
+    except OSError:
+        return []
+    m = re.search(r"^## " + re.escape(heading) + r"\n(.*?)(?=^## |\Z)", text, re.S | re.M)
+    if not m:
+        return []
+    items, cur = [], None
+    for line in m.group(1).splitlines():
+        if line.startswith("- "):
+            cur = line[2:].strip()
+            items.append(cur)
+        elif line.startswith("  ") and items:
+            items[-1] += " " + line.strip()
+    return items
+
+
+CSS = """
+@page { size: A4; margin: 14mm 12mm 16mm 12mm;
+        @bottom-center { content: "fragzone study report - page " counter(page) " of " counter(pages);
+                         font-size: 8pt; color: #555; } }
+body { font-family: "DejaVu Sans", sans-serif; font-size: 9.5pt; color: #111; max-width: 190mm;
+       margin: auto; }
+h1 { font-size: 16pt; margin-bottom: 2pt; } h2 { font-size: 12.5pt; border-bottom: 1px solid #999;
+     margin-top: 14pt; page-break-after: avoid; } h3 { font-size: 10.5pt; page-break-after: avoid; }
+table { border-collapse: collapse; margin: 4pt 0 8pt 0; font-size: 8pt; width: 100%; }
+th, td { border: 1px solid #bbb; padding: 2pt 4pt; vertical-align: top; text-align: left; }
+th { background: #eee; } td.num { text-align: right; font-variant-numeric: tabular-nums; }
+img.fig { width: 100%; page-break-inside: avoid; }
+pre { font-size: 6.5pt; background: #f6f6f6; padding: 4pt; white-space: pre-wrap;
+      word-break: break-all; }
+.warn { background: #fff4e0; border-left: 4px solid #E69F00; padding: 4pt 8pt 4pt 20pt; }
+.warn li { margin: 2pt 0; } .small { font-size: 8pt; color: #444; }
+section.fig { page-break-inside: avoid; }
+"""
+
+
+def build_html(z, printed, comp):
+    a, cfg, mt = z["attrs"], z["cfg"], z["metrics"]
+    hfd = mt.get("hfd_m", {})
+    out = ["<!DOCTYPE html>", '<html lang="en"><head><meta charset="utf-8">',
+           f"<title>fragzone study report: {esc(os.path.basename(z['path']))}</title>",
+           f"<style>{CSS}</style></head><body>"]
+    out.append(f"<h1>Fragment hazard study: {esc(os.path.basename(z['path']))}</h1>")
+    out.append(f'<p class="small">fragzone {esc(a.get("fragzone_version", "?"))}, commit '
+               f'{esc(a.get("fragzone_commit", "not recorded"))}; run {esc(a.get("created", "?"))}'
+               f'; report of {esc(z["path"])}</p>')
+    out.append("<h2>Summary</h2>")
+    out.append(table(["result", "value"], [
+        ["hazardous fragment distance hfd_m", f"{g6(hfd.get('value', math.nan))} ± "
+         f"{hfd.get('se', math.nan):.4g} m"],
+        ["worst sector hfd_sector_m", f"{g6(metric(z, 'hfd_sector_m'))} ± "
+         f"{mt.get('hfd_sector_m', {}).get('se', math.nan):.4g} m"],
+        ["lethal radius (P >= %g)" % z["p_l"], f"{g6(metric(z, 'lethal_radius_m'))} ± "
+         f"{mt.get('lethal_radius_m', {}).get('se', math.nan):.4g} m"],
+        ["maximum range", f"{g6(metric(z, 'max_range_m'))} m"],
+        ["criteria", f">= {z['e_crit']:g} J, 1 per {z['a_haz']:g} m²"],
+        ["flights", f"{g6(metric(z, 'flights'))} ({g6(metric(z, 'flights_failed'))} failed)"],
+        ["warnings", str(len(printed.get("warnings", [])))]]))
+    # warnings first: a reviewer reads them before the numbers
+    out.append("<h2>Warnings</h2>")
+    w = printed.get("warnings", [])
+    if w:
+        out.append('<ul class="warn">' + "".join(f"<li>{esc(x)}</li>" for x in w) + "</ul>")
+    else:
+        out.append("<p>None: every input is within plausibility, no distance is beyond the "
+                   "grid, no flight failed and every standard error is within 10 %.</p>")
+    out.append("<h2>Scenario</h2>")
+    burst = vec(cfg.get("munition.burst"), 3)
+    out.append(table(["item", "value"], [
+        ["explosive", cfg.get("explosive.name", "?").strip('"') if cfg.get("explosive.name")
+         != "(not set)" else "explicit (explosive.gurney, detonation, density)"],
+        ["burst point", f"x {burst[0]:g} m, y {burst[1]:g} m, height {burst[2]:g} m"],
+        ["axis", f"elevation {cfg.get('munition.elevation_deg', '?')}°, azimuth "
+                 f"{cfg.get('munition.azimuth_deg', '?')}° from +x (east) toward +y (north)"],
+        ["initiation", cfg.get("munition.initiation", "?").strip('"')],
+        ["ground", a.get("ground", "?")], ["aerodynamics preset",
+                                           cfg.get("simulation.aero", "?").strip('"')],
+        ["atmosphere", cfg.get("environment.atmosphere", "?").strip('"')],
+        ["site coordinates", "not recorded (fragzone has no site key: the burst point is the "
+                             "origin of a local east-north frame)"]]))
+    out.append(table(["seg.", "x [mm]", "d_out [mm]", "wall [mm]", "casing [kg]",
+                      "charge [kg]", "Gurney V0 [m/s]", "Taylor angle [°]", "Mott µ [g]",
+                      "fragments per event", "samples"], segments_rows(z)))
+    out.append(f'<section class="fig">{munition_figure(z)}</section>')
+    out.append("<h2>Criteria and their sources</h2>")
+    out.append(table(["criterion", "value", "source"], criteria_rows(z)))
+    out.append("<h2>Results</h2>")
+    out.append("<p>Every dataset of /metrics, its standard error (delete-one-group jackknife, "
+               "docs/model.md sec. 8.10) and its relative size. Values as "
+               "<code>fragzone report</code> prints them (six significant digits).</p>")
+    out.append(table(["metric", "value", "standard error", "relative", "unit", "note",
+                      "meaning"], metrics_rows(z, printed.get("metrics", {})), "metrics"))
+    rounds = float(a.get("rounds", 1))
+    out.append(f'<p class="small">Convergence: {rounds:.0f} round(s); relative error of hfd_m '
+               f'{float(a.get("hfd_rel_stderr", math.nan)):.4g}, target '
+               f'{float(a.get("target_stderr", 0)):g} ({"reached" if int(a.get("converged", 0)) else "not set or not reached"}). '
+               "The file keeps no per-round history, so no convergence curve is drawn.</p>")
+    near = near_half(z)
+    out.append("<h3>Danger-zone map, close in: the lethal radius</h3>")
+    out.append(f'<section class="fig">{map_figure(z, close_half(z), "close in: P(hit) = " + format(z["p_l"], "g") + " and its worst sector")}</section>')
+    out.append("<h3>Danger-zone map, near field: the hazardous fragment distance</h3>")
+    out.append(f'<section class="fig">{map_figure(z, near, "criteria, near field")}</section>')
+    out.append('<p class="small">Contours are traced on the grids: the HFD criterion and the '
+               "hit probabilities on the polar grid (ring x sector), the ground density on the "
+               "Cartesian grid; wedges span the worst azimuth sector out to its metric. North is "
+               "+y. Black arrow: the munition axis, base to nose, in plan view.</p>")
+    out.append("<h3>Far tail</h3>")
+    out.append(f'<section class="fig">{map_figure(z, far_half(z), "far tail: to the maximum range", far=True)}</section>')
+    out.append("<h3>Profiles</h3>")
+    out.append(f'<section class="fig">{profiles_figure(z)}</section>')
+    out.append("<h3>Energy against range</h3>")
+    out.append(f'<section class="fig">{energy_figure(z)}</section>')
+    out.append("<h3>Mass distribution</h3>")
+    out.append(f'<section class="fig">{mass_figure(z)}</section>')
+    if comp is not None:
+        out.append("<h2>Comparison</h2>")
+        out.append(f"<p>Against {esc(comp['path'])} (aerodynamics preset "
+                   f"{esc(comp['cfg'].get('simulation.aero', '?'))}).</p>")
+        rows = []
+        for name in sorted(set(z["metrics"]) & set(comp["metrics"])):
+            v, u = z["metrics"][name]["value"], comp["metrics"][name]["value"]
+            rows.append([name, g6(v), g6(u), f"{v / u:.3f}" if u and math.isfinite(u) else ""])
+        out.append(table(["metric", "this run", "compared", "ratio"], rows))
+    out.append("<h2>Model and assumptions</h2>")
+    out.append(f'<p>The model is <a href="file://{ROOT}/docs/model.md">docs/model.md</a> '
+               "(6DOF flight of tri-axial ellipsoids, Gurney launch speeds sec. 7.3, Mott masses "
+               "sec. 7.5, hazard metrics sec. 8); its validation against published measurements "
+               f'is <a href="file://{ROOT}/docs/validation.md">docs/validation.md</a>, the '
+               f'ground and the criteria <a href="file://{ROOT}/docs/ground-and-criteria.md">'
+               "docs/ground-and-criteria.md</a>.</p>")
+    limits = doc_section("docs/validation.md", "What is not validated")
+    if limits:
+        out.append("<p>Known limits (docs/validation.md, 'What is not validated'):</p><ul>"
+                   + "".join(f"<li>{esc(x)}</li>" for x in limits) + "</ul>")
+    out.append("<h2>Provenance</h2>")
+    prov = [["fragzone", f"{a.get('fragzone_version', '?')}, commit "
+                         f"{a.get('fragzone_commit', 'not recorded')}"],
+            ["SIMD build run", a.get("simd_path", "not recorded")],
+            ["libraries", f"HDF5 {a.get('lib_hdf5', '?')}, SUNDIALS {a.get('lib_sundials', '?')}"
+                          f", libconfig {a.get('lib_libconfig', '?')}, jansson "
+                          f"{a.get('lib_jansson', '?')}"],
+            ["machine", f"{a.get('machine', '?')}, {a.get('cores', '?')} cores"],
+            ["command", a.get("command", "?")], ["created", a.get("created", "?")],
+            ["seed", a.get("seed", "?")], ["samples per segment", a.get("samples", "?")],
+            ["flights", g6(metric(z, "flights"))], ["threads", a.get("threads", "?")],
+            ["wall time", f"{float(a.get('wall_s', math.nan)):.3f} s over "
+                          f"{a.get('sessions', 1)} session(s)"]]
+    out.append(table(["item", "value"], prov))
+    out.append("<h3>Resolved configuration (every key as given or by default)</h3>")
+    out.append(f"<pre>{esc(a.get('config_resolved', ''))}</pre>")
+    out.append("</body></html>")
+    return "\n".join(out)
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("zone")
+    ap.add_argument("--html", required=True)
+    ap.add_argument("--pdf")
+    ap.add_argument("--compare", help="a second zone file whose metrics are tabulated beside")
+    ap.add_argument("--fragzone", default=os.path.join(ROOT, "bin", "fragzone"),
+                    help="the program whose `report --json` gives the printed values and warnings")
+    args = ap.parse_args()
+    z = load(args.zone)
+    comp = load(args.compare) if args.compare else None
+    printed = fragzone_json(args.fragzone, args.zone)
+    text = build_html(z, printed, comp)
+    tmp = args.html + ".tmp"
+    with open(tmp, "w", encoding="utf-8") as f:
+        f.write(text)
+    os.replace(tmp, args.html)
+    print(args.html)
+    if args.pdf:
+        try:
+            from weasyprint import HTML
+        except ImportError:
+            fail("--pdf needs WeasyPrint: apt-get install weasyprint (sh scripts/install-deps.sh)",
+                 1)
+        tmp = args.pdf + ".tmp"
+        HTML(string=text, base_url=os.path.dirname(os.path.abspath(args.html))).write_pdf(tmp)
+        os.replace(tmp, args.pdf)
+        print(args.pdf)
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,169 @@
+#!/bin/sh
+# test_report.sh -- the study report (scripts/report.py) of the demo scenario, run by `make test`:
+#   1. the report of configs/demo.cfg builds (HTML and PDF, exit 0);
+#   2. the HTML parses, every element closed in order (python3 html.parser, no tag left open);
+#   3. every scalar of /metrics is in the metrics table once, with the file's value exactly
+#      (data-value) and printed as `fragzone report` prints it (%.6g);
+#   4. every warning of `fragzone report --json` is in the report;
+#   5. the PDF has the expected number of pages (pdfinfo);
+#   6. pdftoppm renders its first page to an image that is not blank.
+# Needs weasyprint and poppler-utils (sh scripts/install-deps.sh): without them the test FAILS,
+# saying how to install them; nothing is skipped.
+# Usage: FZ_PROG=bin/fragzone FZ_ROOT=. sh tests/test_report.sh
+set -u
+ROOT=${FZ_ROOT:-$(cd "$(dirname "$0")/.." && pwd)}
+PROG=${FZ_PROG:-$ROOT/bin/fragzone}
+PY=/usr/bin/python3
+fail=0
+ok() { echo "ok - $1"; }
+bad() {
+  echo "not ok - $1"
+  fail=1
+}
+
+missing=""
+$PY -c 'import weasyprint' 2>/dev/null || missing="$missing weasyprint"
+command -v pdfinfo >/dev/null 2>&1 && command -v pdftoppm >/dev/null 2>&1 ||
+  missing="$missing poppler-utils"
+if [ -n "$missing" ]; then
+  echo "not ok - test_report.sh needs$missing: install with sh scripts/install-deps.sh" \
+    "(or apt-get install$missing)"
+  exit 1
+fi
+
+T=$(mktemp -d /tmp/fz_report_XXXXXX)
+trap 'rm -rf "$T"' EXIT INT TERM
+
+# 1. the demo's report builds (the demo as `make demo` runs it, with /fragments)
+if "$PROG" hazard "$ROOT/configs/demo.cfg" --fragments -o "$T/demo.h5" 2>"$T/hazard.err" &&
+  $PY "$ROOT/scripts/report.py" "$T/demo.h5" --html "$T/r.html" --pdf "$T/r.pdf" \
+    --fragzone "$PROG" >"$T/report.out" 2>"$T/report.err" && [ -s "$T/r.html" ] && [ -s "$T/r.pdf" ]; then
+  ok "the report of configs/demo.cfg builds"
+else
+  cat "$T/hazard.err" "$T/report.err"
+  bad "the report of configs/demo.cfg builds"
+  exit 1
+fi
+"$PROG" report "$T/demo.h5" --json >"$T/report.json" || bad "fragzone report --json"
+
+# 2 to 4: the HTML
+$PY - "$T/r.html" "$T/demo.h5" "$T/report.json" <<'EOF' || fail=1
+import json, math, sys
+from html.parser import HTMLParser
+import h5py
+
+VOID = {"area", "base", "br", "col", "embed", "hr", "img", "input", "link", "meta", "source",
+        "track", "wbr"}
+
+
+class Check(HTMLParser):
+    def __init__(self):
+        super().__init__(convert_charrefs=True)
+        self.stack, self.errors, self.cells, self.cur, self.text = [], [], {}, None, []
+
+    def handle_starttag(self, tag, attrs):
+        if tag not in VOID:
+            self.stack.append((tag, self.getpos()))
+        a = dict(attrs)
+        if tag == "td" and "data-metric" in a:
+            if a["data-metric"] in self.cells:
+                self.errors.append(f"metric {a['data-metric']} twice")
+            self.cur = a
+            self.text = []
+
+    def handle_endtag(self, tag):
+        if tag in VOID:
+            return
+        if not self.stack or self.stack[-1][0] != tag:
+            self.errors.append(f"</{tag}> at line {self.getpos()[0]} closes "
+                               f"{self.stack[-1] if self.stack else 'nothing'}")
+            return
+        self.stack.pop()
+        if tag == "td" and self.cur is not None:
+            self.cells[self.cur["data-metric"]] = (self.cur, "".join(self.text).strip())
+            self.cur = None
+
+    def handle_data(self, data):
+        if self.cur is not None:
+            self.text.append(data)
+
+
+html_path, h5_path, json_path = sys.argv[1:4]
+text = open(html_path, encoding="utf-8").read()
+p = Check()
+p.feed(text)
+p.close()
+bad = 0
+if p.errors or p.stack or not text.startswith("<!DOCTYPE html>"):
+    print("not ok - the HTML parses:", p.errors[:5], "left open:", p.stack[:5])
+    bad = 1
+else:
+    print("ok - the HTML parses, every element closed in order")
+
+with h5py.File(h5_path, "r") as f:
+    metrics = {k: float(d[()]) for k, d in f["metrics"].items() if d.shape == ()}
+errs = []
+if set(metrics) != set(p.cells):
+    errs.append(f"metrics not in the report: {sorted(set(metrics) - set(p.cells))}, "
+                f"in the report only: {sorted(set(p.cells) - set(metrics))}")
+for k, v in metrics.items():
+    if k not in p.cells:
+        continue
+    a, shown = p.cells[k]
+    got = float(a["data-value"])
+    # the file's double, exactly: repr round-trips (NaN compares by its own test)
+    if not (got == v or (math.isnan(got) and math.isnan(v))):
+        errs.append(f"{k}: data-value {got!r}, the file {v!r}")
+    want = f"{v:.6g}" if math.isfinite(v) else "NaN"
+    if shown != want or a.get("data-printed") != want:
+        errs.append(f"{k}: shown '{shown}', printed by fragzone report '{a.get('data-printed')}'"
+                    f", expected '{want}'")
+if errs:
+    print("not ok - every metric of /metrics is in the report with its value:", errs[:5])
+    bad = 1
+else:
+    print(f"ok - every metric of /metrics ({len(metrics)}) is in the report with its value")
+
+import html as h
+warnings = json.load(open(json_path))["warnings"]
+lost = [w for w in warnings if h.escape(w) not in text]
+if lost or not warnings:
+    # the demo's 800 flights leave standard errors above 10 %: it has warnings to show
+    print("not ok - every warning of fragzone report is in the report:", lost[:3], len(warnings))
+    bad = 1
+else:
+    print(f"ok - every warning of fragzone report ({len(warnings)}) is in the report")
+sys.exit(bad)
+EOF
+
+# 5. pages: the demo's report is 8 A4 pages (summary, warnings, scenario and segments; the
+# munition, criteria, metrics; the close-in map; the near map; far-tail map and profiles; energy
+# and mass; model and provenance; the resolved configuration); a change of layout changes this
+# number on purpose, and a figure or table lost or doubled changes it by accident
+pages=$(pdfinfo "$T/r.pdf" 2>/dev/null | awk '/^Pages:/ {print $2}')
+if [ "$pages" = 8 ]; then ok "the PDF has 8 pages"; else bad "the PDF has 8 pages (it has '$pages')"; fi
+
+# 6. page 1 rendered (grey, 50 dpi) is not blank: more than 1 % of its pixels darker than light
+# grey (200 of 255). The demo's page 1 of tables and text has 6.4 % (measured); a blank page
+# has none, a page with only the footer line well under 0.1 %.
+if pdftoppm -gray -r 50 -f 1 -l 1 "$T/r.pdf" "$T/page" 2>"$T/ppm.err"; then
+  $PY - "$T"/page*.pgm <<'EOF' || fail=1
+import sys
+import numpy as np
+raw = open(sys.argv[1], "rb").read()
+# binary PGM: "P5 width height maxval" then the bytes (pdftoppm writes no comments)
+parts = raw.split(maxsplit=4)
+w, hgt = int(parts[1]), int(parts[2])
+img = np.frombuffer(parts[4][-w * hgt:], dtype=np.uint8)
+dark = float((img < 200).mean())
+if dark > 0.01:
+    print(f"ok - pdftoppm renders page 1 ({w} x {hgt}), {100 * dark:.1f} % dark")
+else:
+    print(f"not ok - pdftoppm renders page 1 not blank: {100 * dark:.2f} % dark")
+    sys.exit(1)
+EOF
+else
+  cat "$T/ppm.err"
+  bad "pdftoppm renders page 1"
+fi
+exit $fail
