@@ -6,7 +6,8 @@
 #      (data-value) and printed as `fragzone report` prints it (%.6g);
 #   4. every warning of `fragzone report --json` is in the report;
 #   5. the PDF has the expected number of pages (pdfinfo);
-#   6. pdftoppm renders its first page to an image that is not blank.
+#   6. pdftoppm renders its first page to an image that is not blank;
+#   7. --compare tabulates a second file's metrics beside, with their ratio.
 # Needs weasyprint and poppler-utils (sh scripts/install-deps.sh): without them the test FAILS,
 # saying how to install them; nothing is skipped.
 # Usage: FZ_PROG=bin/fragzone FZ_ROOT=. sh tests/test_report.sh
@@ -165,5 +166,15 @@ EOF
 else
   cat "$T/ppm.err"
   bad "pdftoppm renders page 1"
+fi
+# 7. --compare: a file against itself tabulates every metric with the ratio 1.000 (hfd_m shown)
+if $PY "$ROOT/scripts/report.py" "$T/demo.h5" --html "$T/c.html" --compare "$T/demo.h5" \
+  --fragzone "$PROG" >/dev/null 2>"$T/c.err" &&
+  grep -q '<h2>Comparison</h2>' "$T/c.html" &&
+  grep -q '<tr><td>hfd_m</td><td>33.7924</td><td>33.7924</td><td>1.000</td></tr>' "$T/c.html"; then
+  ok "--compare tabulates the second file's metrics with their ratio"
+else
+  cat "$T/c.err"
+  bad "--compare tabulates the second file's metrics with their ratio"
 fi
 exit $fail
