@@ -11,6 +11,7 @@
  * what each output holds is written by flight_out.c.
  */
 #include "flight_out.h"
+#include "warnings.h"
 
 #include <stdlib.h>
 #include <string.h>
@@ -168,7 +169,8 @@ static fz_status publish_outputs(fz_h5_file *h5, fz_csv_file *csv, fz_error *err
 /* The trajectory's HDF5 and CSV files, finished as temporaries, then published together. */
 static fz_status write_trajectory_files(const flight_args *a, const fz_config *cfg,
                                         const char *command_line, const fz_series *se,
-                                        const fz_flight_result *res, fz_error *err) {
+                                        const fz_flight_result *res, const fz_warnings *w,
+                                        fz_error *err) {
   fz_h5_file h5;
   fz_csv_file csv;
   fz_status st;
@@ -176,6 +178,8 @@ static fz_status write_trajectory_files(const flight_args *a, const fz_config *c
     if ((st = fz_h5_create(&h5, a->h5, err)) != FZ_OK)
       return st;
     st = fz_h5_root_attrs(&h5, fz_config_text(cfg), command_line, err);
+    if (st == FZ_OK)
+      st = fz_h5_attr_string(h5.file, "/", "input_warnings", fz_warnings_text(w), err);
     if (st == FZ_OK)
       st = fz_h5_attr_double(h5.file, "/", "wall_s", res->wall_s, err);
     if (st == FZ_OK)
@@ -220,8 +224,13 @@ int fz_cmd_trajectory(int argc, char **argv, const char *command_line) {
     fz_config_free(cfg);
     return fz_cli_fail(st, &err);
   }
+  /* a fragment outside plausibility flies, with a warning (warnings.h) */
+  fz_warnings w = {0};
+  fz_body_warnings(cfg, &rc.body, &w);
+  fz_warnings_print(&w, "fragzone trajectory: ", stderr);
   fz_solver *solver = fz_solver_create(&err);
   if (!solver) {
+    fz_warnings_free(&w);
     fz_run_config_free(&rc);
     fz_config_free(cfg);
     return fz_cli_fail(FZ_EINTERNAL, &err);
@@ -241,7 +250,7 @@ int fz_cmd_trajectory(int argc, char **argv, const char *command_line) {
   }
   /* outputs only for a finished flight: a failed one must not leave a file that looks complete */
   if (exit_code == FZ_EXIT_OK && (a.h5 || a.csv)) {
-    st = write_trajectory_files(&a, cfg, command_line, &se, &res, &err);
+    st = write_trajectory_files(&a, cfg, command_line, &se, &res, &w, &err);
     if (st != FZ_OK)
       exit_code = fz_cli_fail(st, &err);
   }
@@ -254,6 +263,7 @@ int fz_cmd_trajectory(int argc, char **argv, const char *command_line) {
     }
   }
   free(se.s);
+  fz_warnings_free(&w);
   fz_run_config_free(&rc);
   fz_config_free(cfg);
   return exit_code;

@@ -70,6 +70,18 @@ void fz_density_warning(const char *where, const char *key, double density, fz_w
           where, key, density, FZ_PLAUSIBLE_RHO_MIN, FZ_PLAUSIBLE_RHO_MAX);
 }
 
+void fz_body_warnings(const fz_config *c, const fz_body *b, fz_warnings *w) {
+  static const double pi = 3.14159265358979323846;
+  const double volume = 4.0 / 3.0 * pi * b->a * b->b * b->c;
+  if (!(volume > 0))
+    return;
+  char where[512];
+  const char *key;
+  const char *keys[] = {"fragment.mass_g", "fragment.density", "fragment.semi_axes_mm", NULL};
+  where_of(c, keys, where, sizeof where, &key);
+  fz_density_warning(where, key, b->mass / volume, w);
+}
+
 static void segment_warnings(const fz_config *c, int k, const fz_segment *seg,
                              const fz_segment_info *in, fz_warnings *w) {
   char where[512], p[4][64];

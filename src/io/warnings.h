@@ -49,6 +49,10 @@ void fz_scenario_warnings(const fz_config *c, const fz_scenario *sc, const fz_sa
 /** A fragment density outside plausibility (the flight commands' fragment group): a line
  *  naming where (file:line) and what. */
 void fz_density_warning(const char *where, const char *key, double density, fz_warnings *w);
+/** A flight's fragment (the trajectory command's fragment group) whose density, mass over the
+ *  ellipsoid's volume, is outside plausibility: a line naming the key that gave the mass
+ *  (fragment.mass_g, else fragment.density) with its file and line. */
+void fz_body_warnings(const fz_config *c, const fz_body *b, fz_warnings *w);
 /** The results of zone file zf to take with care: its stored input warnings (when inputs is
  *  set, each line starting "input: "), then every metric beyond the grid, failed flights,
  *  every metric with a relative standard error above FZ_WARN_REL_SE. */

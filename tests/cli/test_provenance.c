@@ -349,3 +349,39 @@ Test(provenance, report_lists_the_input_warnings_kept_in_the_file) {
   run_free(&h);
   run_free(&t);
 }
+
+/* ------------------------------------------------------------------ */
+/* The trajectory command's fragment                                   */
+/* ------------------------------------------------------------------ */
+
+Test(provenance, trajectory_fragment_denser_than_20000_warns_and_flies) {
+  /* semi-axes in mm given as metres' worth (0.010 x 0.006 x 0.004 mm) with the paper's 7.89 g:
+   * 7.9e12 kg/m^3, which flew 50,989 m without a word */
+  write_file(fzt_path(tmpdir, "t.cfg"),
+             "fragment = { semi_axes_mm = [0.010, 0.006, 0.004]; mass_g = 7.89; };\n"
+             "launch = { speed = 1000.0; elevation_deg = 15.0; };\n"
+             "solver = { t_max = 1.0; };\n");
+  run_result r = run("trajectory", "t.cfg", "-o", "t.h5", NULL);
+  cr_assert_eq(r.status, 0, "a warning is not an error: %s", r.err);
+  const char *want = "t.cfg:1: fragment.mass_g: a fragment density of 7.848e+12 kg/m^3 is "
+                     "outside the plausible 1000 to 20000 kg/m^3";
+  cr_expect(strstr(r.err, "fragzone trajectory: warning: ") != NULL && strstr(r.err, want), "%s",
+            r.err);
+  hid_t f = H5Fopen(fzt_path(tmpdir, "t.h5"), H5F_ACC_RDONLY, H5P_DEFAULT);
+  cr_assert(f >= 0);
+  char *w = fz_zonefile_attr_string(f, "input_warnings");
+  H5Fclose(f);
+  cr_assert_not_null(w);
+  cr_expect(strstr(w, want) != NULL, "%s", w);
+  free(w);
+  run_free(&r);
+}
+
+Test(provenance, paper_fragment_gives_no_trajectory_warning) {
+  /* 7.89 g in a 10 x 6 x 4 mm ellipsoid: 7850 kg/m^3, steel */
+  run_result r =
+      run("trajectory", fzt_config("paper-fragment.cfg"), "--set", "solver.t_max=0.5", NULL);
+  cr_assert_eq(r.status, 0, "%s", r.err);
+  cr_expect(strstr(r.err, "warning") == NULL, "%s", r.err);
+  run_free(&r);
+}
