@@ -125,7 +125,11 @@ def load(path):
         z = {"path": path, "attrs": {}, "metrics": {}}
         for k in f.attrs:
             v = f.attrs[k]
-            z["attrs"][k] = text_attr(f, k) if isinstance(v, (bytes, str)) else v
+            if isinstance(v, (bytes, str)):
+                v = text_attr(f, k)
+            elif isinstance(v, np.ndarray) and v.size == 1:  # fragzone's one-number attributes
+                v = v.reshape(-1)[0].item()
+            z["attrs"][k] = v
         for group in ("grids/cartesian", "grids/polar", "profiles", "segments"):
             for name, ds in f[group].items():
                 if isinstance(ds, h5py.Dataset):
@@ -440,41 +444,41 @@ def energy_figure(z):
 
 
 def mass_figure(z):
-    """Mott's N(>m) per segment (docs/model.md eq. 7.6) and, with /fragments, the weighted
-    count of the simulated fragments heavier than m."""
+    """Mott's count between m and m_max per segment and in all (docs/model.md eq. 7.8, the
+    range the sampler draws from) and, with /fragments, the weighted count of the simulated
+    fragments of mass m or more."""
     fig, ax = plt.subplots(figsize=(6.6, 3.8))
     m_min = float(z["cfg"].get("fragments.m_min_g", "0.1"))
     m_max = float(z["cfg"].get("fragments.m_max_g", "2000"))
-    m = np.logspace(math.log10(m_min), math.log10(m_max), 200)
+    m = np.logspace(math.log10(m_min), math.log10(m_max), 300)
     total = np.zeros_like(m)
-    colours = [OI["blue"], OI["orange"], OI["green"], OI["purple"], OI["sky"], OI["vermillion"]]
     drawn = 0
     for k in range(len(z["segments/mu"])):
         mu, c = z["segments/mu"][k], z["segments/casing_mass"][k]
         if z["segments/inert"][k] or mu <= 0:
             continue
-        n = c / (2 * mu) * np.exp(-np.sqrt(m * 1e-3 / mu))
+        n = c / (2 * mu) * (np.exp(-np.sqrt(m * 1e-3 / mu)) - math.exp(-math.sqrt(m_max * 1e-3 / mu)))
         total += n
-        if drawn < 6:
-            ax.plot(m, n, color=colours[drawn % 6], lw=1, label=f"segment {k} (Mott, µ = "
-                    f"{mu * 1e3:.3g} g)")
+        ax.plot(m, n, color="#999999", lw=0.8, label="each segment (Mott)" if drawn == 0 else None)
         drawn += 1
-    if drawn > 1:
-        ax.plot(m, total, color=OI["black"], lw=2, label="all segments (Mott)")
+    if drawn:
+        ax.plot(m, total, color=OI["black"], lw=2, label=f"all {drawn} segments (Mott)")
     fr = z["fragments"]
     if fr is not None and len(fr["mass"]):
         rounds = float(z["attrs"].get("rounds", 1)) or 1.0
         order = np.argsort(fr["mass"])[::-1]
         ms, cum = fr["mass"][order] * 1e3, np.cumsum(fr["weight"][order]) / rounds
-        ax.step(ms, cum, where="post", color=OI["vermillion"], lw=1.5,
-                label="simulated fragments, weighted")
+        ax.step(ms, cum, where="post", color=OI["vermillion"], lw=1.5, ls="--",
+                label="simulated fragments, weighted (/fragments)")
     if drawn == 0 and fr is None:
         ax.text(0.5, 0.5, "mass tables (no Mott µ) and no /fragments: nothing to draw",
                 transform=ax.transAxes, ha="center")
     ax.set_xscale("log")
     ax.set_yscale("log")
     ax.set_xlabel("fragment mass m [g]")
-    ax.set_ylabel("fragments heavier than m, per event")
+    ax.set_ylabel(f"fragments of m to m_max = {m_max:g} g, per event")
+    if drawn:  # the count falls to 0 at m_max: six decades below the total are enough
+        ax.set_ylim(bottom=1e-6 * total.max())
     ax.legend(loc="lower left")
     ax.grid(alpha=0.3, which="both")
     fig.tight_layout()
@@ -631,7 +635,8 @@ def doc_section(path, heading):
             items.append(cur)
         elif line.startswith("  ") and items:
             items[-1] += " " + line.strip()
-    return items
+    # Markdown emphasis and code marks as plain text
+    return [re.sub(r"[*`]", "", x) for x in items]
 
 
 CSS = """
@@ -723,7 +728,11 @@ def build_html(z, printed, comp):
     out.append('<p class="small">Contours are traced on the grids: the HFD criterion and the '
                "hit probabilities on the polar grid (ring x sector), the ground density on the "
                "Cartesian grid; wedges span the worst azimuth sector out to its metric. North is "
-               "+y. Black arrow: the munition axis, base to nose, in plan view.</p>")
+               "+y. Black arrow: the munition axis, base to nose, in plan view. A distance is "
+               "interpolated in ln density between rings that have samples, stepping over rings "
+               "without one (docs/ground-and-criteria.md sec. 3), while a contour follows the "
+               "cells as they are: where a sector's outer rings are sparsely sampled its wedge "
+               "reaches past the contour, and more samples close the gap.</p>")
     out.append("<h3>Far tail</h3>")
     out.append(f'<section class="fig">{map_figure(z, far_half(z), "far tail: to the maximum range", far=True)}</section>')
     out.append("<h3>Profiles</h3>")
