@@ -371,6 +371,8 @@ typedef struct {
   int ring_edge;   /**< 1: no ring beyond the last one meeting the criterion holds a sample,
                         so the value is that ring's outer edge (a bound, not interpolated) and
                         se is NAN; a finer zone.dr resolves it */
+  int sector;      /**< a worst-sector metric: the polar sector that sets it (index into the
+                        sector edges), -1 for the others or when no sector meets it */
 } fz_metric;
 
 typedef struct {

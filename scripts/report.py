@@ -141,6 +141,8 @@ def load(path):
                     "beyond": bool(ds.attrs.get("beyond_grid", 0)),
                     "edge": bool(ds.attrs.get("ring_edge", 0)),
                     "exact": bool(ds.attrs.get("exact", 0)),
+                    # a worst-sector metric's sector (index into /grids/polar/phi_edges)
+                    "sector": int(ds.attrs["sector"]) if "sector" in ds.attrs else None,
                     "units": text_attr(ds, "units"), "description": text_attr(ds, "description")}
         z["fragments"] = None
         if "fragments" in f:
@@ -204,19 +206,14 @@ def polar_xy(z, values):
     return cx + R * np.cos(P), cy + R * np.sin(P), v
 
 
-def worst_sector(z, level):
-    """(phi0, phi1) of the sector whose polar p_hit reaches level farthest out, or None."""
-    p = z["polar/p_hit"]
-    re_ = z["polar/r_edges"]
-    best, k_best = -1.0, None
-    for k in range(p.shape[1]):
-        idx = np.nonzero(p[:, k] >= level)[0]
-        if idx.size and re_[idx[-1] + 1] > best:
-            best, k_best = re_[idx[-1] + 1], k
-    if k_best is None:
-        return None
+def sector_of(z, name):
+    """(phi0, phi1) of the polar sector the file names for worst-sector metric name, or None
+    (no sector met the criterion, or a file written before zone files named it)."""
+    k = z["metrics"].get(name, {}).get("sector")
     ph = z["polar/phi_edges"]
-    return ph[k_best], ph[k_best + 1]
+    if k is None or not 0 <= k < len(ph) - 1:
+        return None
+    return ph[k], ph[k + 1]
 
 
 def draw_criteria(ax, z, legend):
@@ -239,10 +236,9 @@ def draw_criteria(ax, z, legend):
         ax.contour(xc, yc, dh, levels=[1 / z["a_haz"]], colors=STYLE["ground"]["color"],
                    linestyles=STYLE["ground"]["ls"], linewidths=STYLE["ground"]["lw"])
         legend.append((STYLE["ground"], f"hazardous ground density 1 / {z['a_haz']:g} m²"))
-    for key, name, level in (("hfd", "hfd_sector_m", z["p_hfd"]),
-                             ("lethal", "lethal_radius_sector_m", z["p_l"])):
+    for key, name in (("hfd", "hfd_sector_m"), ("lethal", "lethal_radius_sector_m")):
         r = metric(z, name)
-        sec = worst_sector(z, level)
+        sec = sector_of(z, name)
         if math.isfinite(r) and r > 0 and sec:
             # the lethal wedge lies inside the HFD one, so it is opaque and hatched
             ax.add_patch(Wedge((cx, cy), r, math.degrees(sec[0]), math.degrees(sec[1]),

@@ -502,19 +502,20 @@ enum { M_HFD, M_HFD_S, M_HFD_G, M_HFD_GS, M_HFD_T, M_HFD_TS, M_LR, M_LRS, M_LA, 
 
 /* A worst-sector metric: the largest crossing over the sectors so far; its flags are those of
  * the sector that sets it (beyond_grid: any sector reaching the edge). */
-static void sector_max(const fz_zone *z, const double *y, double thr, int q, double v[M_N],
-                       int beyond[M_N], int edge[M_N]) {
+static void sector_max(const fz_zone *z, const double *y, double thr, int q, int k, double v[M_N],
+                       int beyond[M_N], int edge[M_N], int sec[M_N]) {
   int b, e;
   const double x = fz_profile_crossing(z->rc, z->r_edges, y, z->nr, thr, &b, &e);
   if (x > v[q]) {
     v[q] = x;
     edge[q] = e;
+    sec[q] = k;
   }
   beyond[q] |= b;
 }
 
 static void polar_metrics(const fz_zone *z, const double *pwh, const double *twh, double scale,
-                          double v[M_N], int beyond[M_N], int edge[M_N]) {
+                          double v[M_N], int beyond[M_N], int edge[M_N], int sec[M_N]) {
   const int nr = z->nr, nphi = z->nphi;
   const fz_zone_opts *o = &z->o;
   double *dg = z->ws, *qt = dg + nr, *lam = qt + nr, *sd = lam + nr, *sq = sd + nr, *sl = sq + nr;
@@ -544,6 +545,8 @@ static void polar_metrics(const fz_zone *z, const double *pwh, const double *twh
   v[M_HFD_S] = v[M_HFD_GS] = v[M_HFD_TS] = v[M_LRS] = 0;
   beyond[M_HFD_S] = beyond[M_HFD_GS] = beyond[M_HFD_TS] = beyond[M_LRS] = 0;
   edge[M_HFD_S] = edge[M_HFD_GS] = edge[M_HFD_TS] = edge[M_LRS] = 0;
+  for (int q = 0; q < M_N; q++)
+    sec[q] = -1;
   const double dphi = 2.0 * M_PI / nphi;
   for (int k = 0; k < nphi; k++) {
     for (int j = 0; j < nr; j++) {
@@ -554,10 +557,10 @@ static void polar_metrics(const fz_zone *z, const double *pwh, const double *twh
       sl[j] = sq[j] * o->a_target + sd[j] * o->a_top;
       area += -expm1(-sl[j]) * cell;
     }
-    sector_max(z, sl, lam_hfd, M_HFD_S, v, beyond, edge);
-    sector_max(z, sd, o->density_crit, M_HFD_GS, v, beyond, edge);
-    sector_max(z, sq, o->density_crit, M_HFD_TS, v, beyond, edge);
-    sector_max(z, sl, lam_crit, M_LRS, v, beyond, edge);
+    sector_max(z, sl, lam_hfd, M_HFD_S, k, v, beyond, edge, sec);
+    sector_max(z, sd, o->density_crit, M_HFD_GS, k, v, beyond, edge, sec);
+    sector_max(z, sq, o->density_crit, M_HFD_TS, k, v, beyond, edge, sec);
+    sector_max(z, sl, lam_crit, M_LRS, k, v, beyond, edge, sec);
   }
   v[M_LA] = area;
   beyond[M_LA] = edge[M_LA] = 0;
@@ -586,7 +589,7 @@ static double hist_quantile(const double *h, double q, double rmax) {
 /* A metric; one bounded by a ring edge or by the grid's edge has no standard error (its
  * replicates would sit on the same edge and give a spurious 0). */
 static fz_metric metric(double value, double se, int beyond, int edge) {
-  fz_metric m = {value, edge || beyond ? NAN : se, beyond, edge};
+  fz_metric m = {value, edge || beyond ? NAN : se, beyond, edge, -1};
   return m;
 }
 
@@ -666,8 +669,8 @@ fz_status fz_zone_finish(fz_zone *z, fz_zone_output *out, fz_error *err) {
   /* metrics and their jackknife */
   fz_zone_metrics *m = &out->metrics;
   double v[M_N], rv[M_N];
-  int bey[M_N], rb[M_N], edg[M_N], re[M_N];
-  polar_metrics(z, z->p_wh, z->t_wh, sr, v, bey, edg);
+  int bey[M_N], rb[M_N], edg[M_N], re[M_N], sec[M_N], rs[M_N];
+  polar_metrics(z, z->p_wh, z->t_wh, sr, v, bey, edg, sec);
   const double q99 = hist_quantile(z->hist, 0.99, z->max_range);
   const double q999 = hist_quantile(z->hist, 0.999, z->max_range);
   double *tm = z->theta; /* reused: (M_N + 3) x G */
@@ -677,7 +680,7 @@ fz_status fz_zone_finish(fz_zone *z, fz_zone_output *out, fz_error *err) {
       z->rep_pwh[i] = z->p_wh[i] - gp[i];
       z->rep_twh[i] = z->t_wh[i] - gt[i];
     }
-    polar_metrics(z, z->rep_pwh, z->rep_twh, sr_jk, rv, rb, re);
+    polar_metrics(z, z->rep_pwh, z->rep_twh, sr_jk, rv, rb, re, rs);
     for (int q = 0; q < M_N; q++)
       tm[(size_t)q * G + g] = rv[q];
     const double *gh = z->g_hist + (size_t)g * HIST_N;
@@ -698,6 +701,10 @@ fz_status fz_zone_finish(fz_zone *z, fz_zone_output *out, fz_error *err) {
   m->hfd_target_sector_m = metric(v[M_HFD_TS], se[M_HFD_TS], bey[M_HFD_TS], edg[M_HFD_TS]);
   m->lethal_radius_m = metric(v[M_LR], se[M_LR], bey[M_LR], edg[M_LR]);
   m->lethal_radius_sector_m = metric(v[M_LRS], se[M_LRS], bey[M_LRS], edg[M_LRS]);
+  m->hfd_sector_m.sector = sec[M_HFD_S];
+  m->hfd_ground_sector_m.sector = sec[M_HFD_GS];
+  m->hfd_target_sector_m.sector = sec[M_HFD_TS];
+  m->lethal_radius_sector_m.sector = sec[M_LRS];
   m->lethal_area_m2 = metric(v[M_LA], se[M_LA], 0, 0);
   /* an extreme value has no jackknife error (not smooth in the data); see range_q999_m */
   m->max_range_m = metric(z->max_range, NAN, z->max_range >= hist_edge(HIST_N - 1), 0);

@@ -140,7 +140,8 @@ void fz_frag_rows_columns(const fz_frag_rows *r, const void *cols[FZ_FRAG_COLS])
 /* A metric with its se; a distance also says whether its criterion was still met at the grid's
  * edge (beyond_grid) and whether it is the outer edge of the last ring meeting it, with no
  * sample beyond to interpolate to (ring_edge); an exact quantity (has_beyond = -1) has se 0 and the
- * attribute exact = 1, so a reader prints it without a +- term. */
+ * attribute exact = 1, so a reader prints it without a +- term; a worst-sector metric carries
+ * the index of its sector in /grids/polar/phi_edges (sector). */
 static fz_status write_metric(hid_t g, const char *name, const fz_metric *m, int has_beyond,
                               const char *units, const char *desc, fz_error *err) {
   fz_status st = fz_h5_scalar(g, name, m->value, units, desc, err);
@@ -152,6 +153,9 @@ static fz_status write_metric(hid_t g, const char *name, const fz_metric *m, int
     st = fz_h5_attr_long(g, name, "ring_edge", m->ring_edge, err);
   if (st == FZ_OK && has_beyond < 0)
     st = fz_h5_attr_long(g, name, "exact", 1, err);
+  /* a worst-sector metric names its sector, so a map draws its wedge where it is */
+  if (st == FZ_OK && m->sector >= 0)
+    st = fz_h5_attr_long(g, name, "sector", m->sector, err);
   return st;
 }
 
@@ -261,7 +265,7 @@ static fz_status write_metrics(hid_t root, const fz_zone_metrics *m, const fz_sa
     return st;
   /* the weights of each round sum to the sampler's count exactly (to rounding): the count
    * itself is the value, with no Monte Carlo error */
-  const fz_metric exact_real = {fz_sampler_fragments_real(smp), 0.0, 0, 0};
+  const fz_metric exact_real = {fz_sampler_fragments_real(smp), 0.0, 0, 0, -1};
   struct {
     const char *name;
     const fz_metric *m;

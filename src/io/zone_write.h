@@ -15,7 +15,9 @@
  *   /profiles         r, r_edges, density_all(_se), density_hazard(_se),
  *                     flux_target_all(_se), flux_target_hazard(_se), p_hit(_se)
  *   /metrics          one scalar dataset per metric, attributes se (NaN: none) and,
- *                     for distances, beyond_grid; failure_reasons, failure_counts
+ *                     for distances, beyond_grid and ring_edge, for a worst-sector
+ *                     metric sector (its index in phi_edges); failure_reasons,
+ *                     failure_counts
  *   /site             the map: CRS (crs, crs_wkt), local_to_map and the rest of site.h
  *                     (attributes; only with a site group)
  *   /segments         one row per segment (parallel 1-D datasets)

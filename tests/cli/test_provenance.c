@@ -385,3 +385,43 @@ Test(provenance, paper_fragment_gives_no_trajectory_warning) {
   cr_expect(strstr(r.err, "warning") == NULL, "%s", r.err);
   run_free(&r);
 }
+
+/* ------------------------------------------------------------------ */
+/* What the study report draws: the worst sector's place                */
+/* ------------------------------------------------------------------ */
+
+/* The azimuth [rad] of the centre of the sector that /metrics/NAME names in z.h5. */
+static double sector_centre(const char *name) {
+  hid_t f = H5Fopen(fzt_path(tmpdir, "z.h5"), H5F_ACC_RDONLY, H5P_DEFAULT);
+  cr_assert(f >= 0);
+  char path[96];
+  snprintf(path, sizeof path, "/metrics/%s", name);
+  long long k = -1;
+  cr_assert(H5LTget_attribute_long_long(f, path, "sector", &k) >= 0, "%s has no sector", path);
+  double edges[37];
+  cr_assert(H5LTread_dataset_double(f, "/grids/polar/phi_edges", edges) >= 0);
+  H5Fclose(f);
+  cr_assert(k >= 0 && k < 36, "sector %lld of 36", k);
+  return 0.5 * (edges[k] + edges[k + 1]);
+}
+
+Test(provenance, worst_sector_lies_across_the_axis_of_a_horizontal_cylinder) {
+  /* a cylinder's fragments leave along the casing normal, tilted by the Taylor angle (6 deg
+   * here): the worst sector of a horizontal axis along x lies to its sides, within 26 deg of
+   * +-y (|sin| > 0.9: the Taylor tilt and a 10 deg sector leave room to spare; no one sector
+   * passes this and the test below, which asks |cos| > 0.9) */
+  run_result r = hazard(NULL);
+  cr_assert_eq(r.status, 0, "%s", r.err);
+  const double phi = sector_centre("hfd_sector_m");
+  cr_expect(fabs(sin(phi)) > 0.9, "worst sector at %.1f deg", phi * 57.29578);
+  run_free(&r);
+}
+
+Test(provenance, worst_sector_turns_with_the_axis) {
+  /* the same cylinder with its axis along y: the worst sector lies within 26 deg of +-x */
+  run_result r = hazard("munition.azimuth_deg=90.0", NULL);
+  cr_assert_eq(r.status, 0, "%s", r.err);
+  const double phi = sector_centre("hfd_sector_m");
+  cr_expect(fabs(cos(phi)) > 0.9, "worst sector at %.1f deg", phi * 57.29578);
+  run_free(&r);
+}
