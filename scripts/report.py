@@ -144,6 +144,12 @@ def load(path):
                     # a worst-sector metric's sector (index into /grids/polar/phi_edges)
                     "sector": int(ds.attrs["sector"]) if "sector" in ds.attrs else None,
                     "units": text_attr(ds, "units"), "description": text_attr(ds, "description")}
+        # the site on the map (docs/gis.md sec. 1): absent when the scenario has no site group
+        z["site"] = None
+        if "site" in f and isinstance(f["site"], h5py.Group):
+            g = f["site"]
+            z["site"] = {k: (text_attr(g, k) if isinstance(g.attrs[k], (bytes, str))
+                             else num_attr(g, k)) for k in g.attrs if k != "local_to_map"}
         z["fragments"] = None
         if "fragments" in f:
             g = f["fragments"]
@@ -249,10 +255,22 @@ def draw_criteria(ax, z, legend):
                            f"worst sector: {name} = {r:.1f} m"))
 
 
+def axis_azimuth(z):
+    """The munition axis's azimuth in the local frame [deg from +x toward +y]. A site's bearing
+    is from true north and local +x is grid east (docs/gis.md sec. 1): azimuth = 90 - (bearing
+    - convergence); the resolved configuration keeps munition.azimuth_deg's own value."""
+    site = z.get("site")
+    if site and math.isfinite(float(site.get("bearing_deg", math.nan))):
+        return 90.0 - (float(site["bearing_deg"]) - float(site.get("grid_convergence_deg", 0.0)))
+    return float(z["cfg"].get("munition.azimuth_deg", "0"))
+
+
 def draw_axis_and_north(ax, z, half):
     """Munition axis (base to nose, in plan view) through the burst point, and a north arrow."""
     cx, cy = z["centre"]
-    az = math.radians(float(z["cfg"].get("munition.azimuth_deg", "0")))
+    site = z.get("site")
+    gamma = float(site.get("grid_convergence_deg", 0.0)) if site else 0.0
+    az = math.radians(axis_azimuth(z))
     el = math.radians(float(z["cfg"].get("munition.elevation_deg", "0")))
     L = 0.25 * half
     dx, dy = math.cos(az) * math.cos(el), math.sin(az) * math.cos(el)
@@ -264,10 +282,13 @@ def draw_axis_and_north(ax, z, half):
         ax.text(cx + 1.1 * L * dx, cy + 1.1 * L * dy + 0.03 * half, "nose", fontsize=7,
                 ha="center", va="bottom")
     ax.plot([cx], [cy], marker="+", color=OI["black"], ms=10, mew=1.5)
-    # north arrow at the top right, in axes coordinates
-    ax.annotate("N", xy=(0.93, 0.96), xytext=(0.93, 0.80), xycoords="axes fraction",
-                textcoords="axes fraction", ha="center", va="center", fontsize=10,
-                fontweight="bold", arrowprops=dict(arrowstyle="-|>", color=OI["black"], lw=1.8))
+    # north arrow at the top right, in axes coordinates: +y is grid north; with a site, true
+    # north lies at the convergence gamma anticlockwise of it (gamma = true bearing of grid north)
+    tx, ty = -0.16 * math.sin(math.radians(gamma)), 0.16 * math.cos(math.radians(gamma))
+    ax.annotate("N" if not site else "true N", xy=(0.93 + tx, 0.80 + ty), xytext=(0.93, 0.80),
+                xycoords="axes fraction", textcoords="axes fraction", ha="center", va="top",
+                fontsize=10 if not site else 8, fontweight="bold",
+                arrowprops=dict(arrowstyle="-|>", color=OI["black"], lw=1.8))
 
 
 def scale_bar(ax, half):
@@ -535,6 +556,27 @@ def munition_figure(z):
 
 # ---------------------------------------------------------------- tables and text
 
+def site_text(site):
+    """The scenario's place on the map, as the zone file's /site group records it."""
+    if not site:
+        return ("none: the scenario has no site group (site.lat_lon_deg or site.origin), so "
+                "the burst point is the origin of a local frame, x east and y north")
+    lat, lon = float(site.get("latitude_deg", math.nan)), float(site.get("longitude_deg", math.nan))
+    parts = []
+    if math.isfinite(lat) and math.isfinite(lon):
+        parts.append(f"{abs(lat):.6f}° {'N' if lat >= 0 else 'S'}, "
+                     f"{abs(lon):.6f}° {'E' if lon >= 0 else 'W'} (WGS 84)")
+    parts.append(f"{site.get('crs', '?')}: easting {float(site.get('easting_m', math.nan)):.1f} m, "
+                 f"northing {float(site.get('northing_m', math.nan)):.1f} m")
+    for key, label in (("bearing_deg", "axis bearing {:g}° from true north"),
+                       ("grid_convergence_deg", "grid convergence {:.3f}°"),
+                       ("ground_height_m", "ground {:g} m above sea level")):
+        v = float(site.get(key, math.nan))
+        if math.isfinite(v):
+            parts.append(label.format(v))
+    return "; ".join(parts) + "; local x is grid east, y grid north"
+
+
 def esc(s):
     return html.escape(str(s))
 
@@ -692,13 +734,12 @@ def build_html(z, printed, comp):
          != "(not set)" else "explicit (explosive.gurney, detonation, density)"],
         ["burst point", f"x {burst[0]:g} m, y {burst[1]:g} m, height {burst[2]:g} m"],
         ["axis", f"elevation {cfg.get('munition.elevation_deg', '?')}°, azimuth "
-                 f"{cfg.get('munition.azimuth_deg', '?')}° from +x (east) toward +y (north)"],
+                 f"{axis_azimuth(z):g}° from +x (east) toward +y (north)"],
         ["initiation", cfg.get("munition.initiation", "?").strip('"')],
         ["ground", a.get("ground", "?")], ["aerodynamics preset",
                                            cfg.get("simulation.aero", "?").strip('"')],
         ["atmosphere", cfg.get("environment.atmosphere", "?").strip('"')],
-        ["site coordinates", "not recorded (fragzone has no site key: the burst point is the "
-                             "origin of a local east-north frame)"]]))
+        ["site coordinates", site_text(z.get("site"))]]))
     out.append(table(["seg.", "x [mm]", "d_out [mm]", "wall [mm]", "casing [kg]",
                       "charge [kg]", "Gurney V0 [m/s]", "Taylor angle [°]", "Mott µ [g]",
                       "fragments per event", "samples"], segments_rows(z)))

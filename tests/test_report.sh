@@ -7,7 +7,8 @@
 #   4. every warning of `fragzone report --json` is in the report;
 #   5. the PDF has the expected number of pages (pdfinfo);
 #   6. pdftoppm renders its first page to an image that is not blank;
-#   7. --compare tabulates a second file's metrics beside, with their ratio.
+#   7. --compare tabulates a second file's metrics beside, with their ratio;
+#   8. a site's coordinates, and the axis from its true bearing, are in the report.
 # Needs weasyprint and poppler-utils (sh scripts/install-deps.sh): without them the test FAILS,
 # saying how to install them; nothing is skipped.
 # Usage: FZ_PROG=bin/fragzone FZ_ROOT=. sh tests/test_report.sh
@@ -176,5 +177,29 @@ if $PY "$ROOT/scripts/report.py" "$T/demo.h5" --html "$T/c.html" --compare "$T/d
 else
   cat "$T/c.err"
   bad "--compare tabulates the second file's metrics with their ratio"
+fi
+# 8. a scenario with a site: the report gives the site's coordinates, and the axis's azimuth
+# follows the true bearing through the file's grid convergence, 90 - (bearing - convergence)
+# (docs/gis.md sec. 1), not the resolved munition.azimuth_deg, which keeps its default of 0
+grep -v 'azimuth_deg' "$ROOT/configs/demo.cfg" >"$T/site.cfg"
+if "$PROG" hazard "$T/site.cfg" --samples 40 --set 'site.lat_lon_deg=[44.2,17.9]' \
+  --set site.bearing_deg=60 -o "$T/site.h5" 2>"$T/site.err" &&
+  $PY "$ROOT/scripts/report.py" "$T/site.h5" --html "$T/s.html" --fragzone "$PROG" \
+    >/dev/null 2>>"$T/site.err" &&
+  $PY - "$T/site.h5" "$T/s.html" <<'EOF' 2>>"$T/site.err"; then
+import sys
+import h5py
+with h5py.File(sys.argv[1], "r") as f:
+    gamma = float(f["site"].attrs["grid_convergence_deg"])
+html = open(sys.argv[2], encoding="utf-8").read()
+want = [f"azimuth {90.0 - (60.0 - gamma):g}°", "44.200000° N, 17.900000° E (WGS 84)",
+        "EPSG:32633", "axis bearing 60° from true north"]
+missing = [w for w in want if w not in html]
+sys.exit(f"not in the report: {missing}" if missing else 0)
+EOF
+  ok "a site's coordinates and the axis from its true bearing are in the report"
+else
+  cat "$T/site.err"
+  bad "a site's coordinates and the axis from its true bearing are in the report"
 fi
 exit $fail
