@@ -359,6 +359,34 @@ double fz_ground_support(const fz_body *b, const double q[4]);
 /** The stop speed in effect for this body [m/s]. */
 double fz_ground_stop_speed(const fz_ground *g, const fz_body *b, double g0);
 
+/** The ground's surface when it is not the plane z = z_ground (docs/model.md sec. 9.1): its
+ *  height above z_ground, z_g(x, y) = z_ground + dz(x, y), on the local frame's x, y. The
+ *  caller owns the heights; fz_fly only reads them (one terrain serves every thread). */
+typedef enum {
+  FZ_TERRAIN_PLANE = 0, /**< dz = sx (x - x0) + sy (y - y0) */
+  FZ_TERRAIN_GRID = 1   /**< dz bilinear between nodes (x0 + i dx, y0 + j dy) */
+} fz_terrain_kind;
+
+typedef struct {
+  fz_terrain_kind kind;
+  double x0, y0;   /**< plane: the point where dz = 0; grid: node (0, 0) [m] */
+  double sx, sy;   /**< plane: slopes dz/dx, dz/dy */
+  double dx, dy;   /**< grid: node spacing [m], > 0 */
+  int nx, ny;      /**< grid: nodes along x and y, >= 2 each */
+  const double *z; /**< grid: dz at node (i, j) is z[j * nx + i] [m]; beyond the nodes the
+                        height of the nearest edge node row or column (a flat continuation) */
+} fz_terrain;
+
+/** Height z_g(x, y) of terrain t above the plane z = z_ground (t NULL: z_ground) [m], and
+ *  into n (when not NULL) the surface's upward unit normal there. Where the surface is level
+ *  (its gradient exactly 0: every point of a flat grid or t NULL), z_g is z_ground + 0.0 and
+ *  n is (0, 0, 1) exactly; a grid cell whose four nodes are equal is their height exactly. */
+double fz_terrain_height(const fz_terrain *t, double z_ground, double x, double y, double n[3]);
+/** FZ_EINPUT unless t's numbers are finite and its grid well formed (t NULL is). The grid's
+ *  heights are not scanned (fz_fly checks its options at every flight): finite heights are the
+ *  caller's to ensure. */
+fz_status fz_terrain_check(const fz_terrain *t, fz_error *err);
+
 /** Solver and event settings.
  *  Air and wind are taken at the height above the ground plane, z - z_ground (the
  *  atmosphere's site altitude is the altitude of that plane). The quaternion is
@@ -390,6 +418,10 @@ typedef struct {
    *  plane, bit for bit fragzone's behaviour before ground types); the configuration files'
    *  default is soil. Other types continue the flight after each ricochet. */
   fz_ground ground;
+  /** The ground's surface: NULL (default) the plane z = z_ground; else the terrain (caller
+   *  owned, read only), met by the contact at its local height and slope (docs/model.md
+   *  sec. 9.1). Air and wind stay at the height above the plane z = z_ground. */
+  const fz_terrain *terrain;
 } fz_flight_opts;
 
 void fz_flight_opts_default(fz_flight_opts *o);

@@ -396,12 +396,14 @@ fz_status fz_farm_round(fz_farm *f, long round, fz_error *err) {
     fz_status st = fz_sampler_draw(f->smp, k, index, &fr, err);
     if (st != FZ_OK)
       return st;
-    if (fr.s0.r[2] < f->fl.z_ground)
+    const double zg =
+        fz_terrain_height(f->fl.terrain, f->fl.z_ground, fr.s0.r[0], fr.s0.r[1], NULL);
+    if (fr.s0.r[2] < zg)
       return fz_error_set(err, FZ_EINPUT,
                           "segment[%d] fragment %ld: launch point z = %g m is below the ground "
-                          "plane z_ground = %g m: the munition's burst height must clear its "
-                          "casing (munition.burst)",
-                          k, index, fr.s0.r[2], f->fl.z_ground);
+                          "%s = %g m: the munition's burst height must clear its casing "
+                          "(munition.burst)",
+                          k, index, fr.s0.r[2], f->fl.terrain ? "there" : "plane z_ground", zg);
   }
   return FZ_OK;
 }

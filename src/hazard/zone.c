@@ -186,7 +186,7 @@ fz_status fz_zone_record_from_flight(const fz_zone_opts *zo, const fz_fragment *
     c->crossed = g->crossed;
     if (!g->crossed)
       continue;
-    c->h = g->z - fo->z_ground;
+    c->h = g->z - fz_terrain_height(fo->terrain, fo->z_ground, g->x, g->y, NULL);
     c->ke = g->ke;
     if (exact) {
       c->phi = atan2(g->y - zo->centre[1], g->x - zo->centre[0]);

@@ -129,6 +129,8 @@ fz_status fz_flight_opts_check(const fz_flight_opts *o, fz_error *err) {
     if (!(isfinite(o->rings[k]) && o->rings[k] > 0.0))
       return fz_error_set(err, FZ_EINPUT, "flight option rings[%d] = %g must be positive [m]", k,
                           o->rings[k]);
+  if ((st = fz_terrain_check(o->terrain, err)) != FZ_OK)
+    return st;
   return fz_ground_check(&o->ground, err);
 }
 
@@ -225,19 +227,43 @@ static int cv_rhs(sunrealtype t, N_Vector y, N_Vector ydot, void *data) {
   return 0;
 }
 
-/* g = z - z_ground: ground impact (direction -1), the one root function CVODE locates. The
- * rings are found on the same interpolant by fz_flight_scan_rings (one root function per ring cost
- * more than the rest of the step with 250 rings: CVODE evaluates all of them at every step and
- * again at every iteration of its root search). */
+/* The gap between the body and the ground at state y: the root function of the ground.
+ * On the plane z = z_ground (no terrain, or where the terrain is level) z - z_ground, less the
+ * depth of the body's lowest point when the ground has ricochets (its lowest point meets it,
+ * docs/ground-and-criteria.md sec. 1.1; the absorbing ground keeps the centre, as before ground
+ * types). On a slope, the surface is taken as the tangent plane below the centre (docs/model.md
+ * sec. 9.1): the centre's distance from it, (z - z_g(x, y)) n_z, less the body's extent along
+ * the normal n, sqrt(sum (a_i (R^T n)_i)^2), the support function of the ellipsoid in -n. */
+static double ground_gap(const fz_flight_problem *p, const fz_flight_opts *o, int contact_root,
+                         const double *y) {
+  double n[3];
+  const double zg = fz_terrain_height(o->terrain, o->z_ground, y[IR], y[IR + 1], n);
+  if (n[0] == 0.0 && n[1] == 0.0) {
+    double g = y[IR + 2] - zg;
+    if (contact_root)
+      g -= fz_ground_support(p->body, y + IQ);
+    return g;
+  }
+  double g = (y[IR + 2] - zg) * n[2];
+  if (contact_root) {
+    double qu[4], R[9], nb[3];
+    attitude(y + IQ, qu, R);
+    fz_m3_tmul(R, n, nb);
+    const fz_body *b = p->body;
+    const double a = b->a * nb[0], bb = b->b * nb[1], c = b->c * nb[2];
+    g -= sqrt(a * a + bb * bb + c * c);
+  }
+  return g;
+}
+
+/* g = the gap to the ground (ground_gap): ground impact (direction -1), the one root function
+ * CVODE locates. The rings are found on the same interpolant by fz_flight_scan_rings (one root
+ * function per ring cost more than the rest of the step with 250 rings: CVODE evaluates all of
+ * them at every step and again at every iteration of its root search). */
 static int cv_roots(sunrealtype t, N_Vector yv, sunrealtype *g, void *data) {
   const fz_solver *s = data;
-  const double *y = NV_DATA_S(yv);
   (void)t;
-  g[0] = y[IR + 2] - s->o->z_ground;
-  /* a ground with ricochet is met by the body's lowest point (docs/ground-and-criteria.md
-   * sec. 1.1); the absorbing ground keeps the centre, as before ground types */
-  if (s->contact_root)
-    g[0] -= fz_ground_support(s->p->body, y + IQ);
+  g[0] = ground_gap(s->p, s->o, s->contact_root, NV_DATA_S(yv));
   return 0;
 }
 
@@ -430,11 +456,12 @@ static fz_status check_input(const fz_solver *s, const fz_flight_problem *p, con
   if (!(qn > 1e-150))
     return fz_error_set(err, FZ_EINPUT, "initial state q = (%g, %g, %g, %g) has zero norm",
                         s0->q[0], s0->q[1], s0->q[2], s0->q[3]);
-  /* A start below the ground plane is a setup error, not an impact. */
-  if (s0->r[2] < o->z_ground)
+  /* A start below the ground is a setup error, not an impact. */
+  const double zg = fz_terrain_height(o->terrain, o->z_ground, s0->r[0], s0->r[1], NULL);
+  if (s0->r[2] < zg)
     return fz_error_set(err, FZ_EINPUT,
-                        "initial state r[2] = z = %g m is below the ground plane z_ground = %g m",
-                        s0->r[2], o->z_ground);
+                        "initial state r[2] = z = %g m is below the ground %s = %g m", s0->r[2],
+                        o->terrain ? "(terrain) there, z_g" : "plane z_ground", zg);
   return FZ_OK;
 }
 
@@ -548,7 +575,7 @@ fz_status fz_fly(fz_solver *s, const fz_flight_problem *p, const fz_state *s0,
 
   /* A start on the ground plane that is not moving up is an impact at t = 0: CVODE's root
    * finding ignores a root function that is zero at the initial time. */
-  const int grounded = y[IR + 2] == o->z_ground && !(y[IV + 2] > 0.0);
+  const int grounded = ground_gap(p, o, 0, y) == 0.0 && !(y[IV + 2] > 0.0);
   if (grounded)
     res->end = FZ_END_GROUND;
 
@@ -556,8 +583,7 @@ fz_status fz_fly(fz_solver *s, const fz_flight_problem *p, const fz_state *s0,
   /* A ground with ricochet: a body that starts touching the plane and not rising is in contact
    * at t = 0 (the root function starts at or below zero, where CVODE would never see it fall
    * through zero). */
-  if (!done && !aborted && s->contact_root &&
-      y[IR + 2] - o->z_ground - fz_ground_support(p->body, y + IQ) <= 0.0 && !(y[IV + 2] > 0.0)) {
+  if (!done && !aborted && s->contact_root && ground_gap(p, o, 1, y) <= 0.0 && !(y[IV + 2] > 0.0)) {
     double t0 = 0.0;
     st = fz_flight_contact_event(&f, &t0, y, &done);
     if (st != FZ_OK) {

@@ -36,11 +36,11 @@ static int ground_contact(fz_flight *f, double *t, double *y, fz_status *st);
  * mass and mean presented area S/4, the area of the tumble average and of TP-12's point mass
  * (cubes behave as spheres in Knock et al.'s debris bounces). The sphere starts on the surface;
  * the fragment keeps its held attitude and leaves with its lowest point where the sphere's is. */
-static fz_status contact_of(fz_flight *f, const double *y, fz_contact *c) {
+static fz_status contact_of(fz_flight *f, const double *y, double g0, double zg, fz_contact *c) {
   const fz_body *b = f->p->body;
   const fz_ground *g = &f->o->ground;
   if (!f->s->tumbling && fz_aero_uses_attitude(f->p->aero))
-    return fz_ground_contact(g, b, f->o->g0, f->o->z_ground, y, c, f->err);
+    return fz_ground_contact(g, b, g0, zg, y, c, f->err);
   fz_body sph;
   const double r = sqrt(b->S / (4.0 * pi));
   fz_status st = fz_body_init(&sph, r, r, r, b->mass, 0.0, NULL, f->err);
@@ -48,11 +48,80 @@ static fz_status contact_of(fz_flight *f, const double *y, fz_contact *c) {
     return st;
   double ys[NEQ];
   memcpy(ys, y, sizeof ys);
-  ys[IR + 2] = f->o->z_ground + r;
-  st = fz_ground_contact(g, &sph, f->o->g0, f->o->z_ground, ys, c, f->err);
+  ys[IR + 2] = zg + r;
+  st = fz_ground_contact(g, &sph, g0, zg, ys, c, f->err);
   c->y[IR + 2] += fz_ground_support(b, y + IQ) - r;
   for (int i = 0; i < 4; i++)
     c->y[IQ + i] = y[IQ + i];
+  return st;
+}
+
+/* The rotation Q (rows of a row-major 3 x 3) taking the unit normal n to +z about the axis
+ * n x e_z (the smallest rotation that does: Rodrigues' formula for two unit vectors,
+ * Q = I + [v]x + [v]x^2 / (1 + n_z) with v = n x e_z), and its quaternion qQ (R(qQ) = Q). */
+static void surface_frame(const double n[3], double Q[9], double qQ[4]) {
+  const double k = 1.0 / (1.0 + n[2]);
+  const double M[9] = {1.0 - n[0] * n[0] * k,
+                       -n[0] * n[1] * k,
+                       -n[0],
+                       -n[0] * n[1] * k,
+                       1.0 - n[1] * n[1] * k,
+                       -n[1],
+                       n[0],
+                       n[1],
+                       n[2]};
+  memcpy(Q, M, sizeof M);
+  /* angle theta with cos theta = n_z about (n_y, -n_x, 0) / sin theta */
+  const double s = hypot(n[0], n[1]), sh = sqrt(0.5 * (1.0 - n[2]));
+  qQ[0] = sqrt(0.5 * (1.0 + n[2]));
+  qQ[1] = n[1] / s * sh;
+  qQ[2] = -n[0] / s * sh;
+  qQ[3] = 0.0;
+}
+
+/* The state y (Earth frame) in the surface frame of (Q, qQ) about the point p0, or back
+ * (inverse = 1): position and velocity rotated, the attitude composed with the rotation; the
+ * body rates and the rotation angle are frame-free. */
+static void to_surface(const double Q[9], const double qQ[4], const double p0[3], const double *y,
+                       double *out, int inverse) {
+  double d[3];
+  memcpy(out, y, NEQ * sizeof(double));
+  if (!inverse) {
+    for (int i = 0; i < 3; i++)
+      d[i] = y[IR + i] - p0[i];
+    fz_m3_mul(Q, d, out + IR);
+    fz_m3_mul(Q, y + IV, out + IV);
+    fz_q_mul(qQ, y + IQ, out + IQ);
+    return;
+  }
+  fz_m3_tmul(Q, y + IR, d);
+  for (int i = 0; i < 3; i++)
+    out[IR + i] = p0[i] + d[i];
+  fz_m3_tmul(Q, y + IV, out + IV);
+  const double qc[4] = {qQ[0], -qQ[1], -qQ[2], -qQ[3]};
+  fz_q_mul(qc, y + IQ, out + IQ);
+}
+
+/* The contact at y on the ground's surface (docs/model.md sec. 9.1). Where it is level (the
+ * plane z = z_ground, or a level stretch of terrain) the contact law as it is. On a slope the
+ * contact law's plane is the tangent plane at the point below the centre: the state is
+ * rotated into the frame whose z is the surface normal, with the origin on that point, met by
+ * the law's plane z = 0 there, and rotated back. The law's gravity is the normal component
+ * g0 n_z; the tangential one, g0 sin(slope), is neglected over the contact (milliseconds). */
+static fz_status contact_on_surface(fz_flight *f, const double *y, fz_contact *c) {
+  double n[3];
+  const double zg = fz_terrain_height(f->o->terrain, f->o->z_ground, y[IR], y[IR + 1], n);
+  if (n[0] == 0.0 && n[1] == 0.0)
+    return contact_of(f, y, f->o->g0, zg, c);
+  double Q[9], qQ[4], ys[NEQ];
+  const double p0[3] = {y[IR], y[IR + 1], zg};
+  surface_frame(n, Q, qQ);
+  to_surface(Q, qQ, p0, y, ys, 0);
+  fz_status st = contact_of(f, ys, f->o->g0 * n[2], 0.0, c);
+  if (st == FZ_OK) {
+    memcpy(ys, c->y, sizeof ys);
+    to_surface(Q, qQ, p0, ys, c->y, 1);
+  }
   return st;
 }
 
@@ -101,7 +170,7 @@ static int ground_contact(fz_flight *f, double *t, double *y, fz_status *st) {
     return 1;
   }
   fz_contact c;
-  *st = contact_of(f, y, &c);
+  *st = contact_on_surface(f, y, &c);
   if (*st != FZ_OK)
     return -1;
   if (c.end != FZ_CONTACT_RICOCHET) {
