@@ -24,6 +24,7 @@ void fz_scenario_free(fz_scenario *sc) {
   free(sc->inputs);
   sc->inputs = NULL;
   fz_site_free(&sc->site);
+  fz_dem_free(&sc->dem);
 }
 
 /* "where: message" at the first given key of keys (or the last entry, a group). */
@@ -219,6 +220,32 @@ fz_status fz_scenario_segment_error(const fz_config *c, const char *lmsg, fz_err
   return cfg_error(c, err, msg, keys);
 }
 
+/* The terrain of site.dem under the zone's grid (half-width: whole cells, as fz_zone_create
+ * lays them) as the flights' ground; the DEM's height at the burst is the site's ground
+ * height and the atmosphere's altitude, so neither may be given beside it. */
+static fz_status build_terrain(const fz_config *c, fz_scenario *sc, fz_error *err) {
+  const fz_zone_opts *zo = &sc->zo;
+  const double half = 0.5 * ceil(2 * zo->half_extent / zo->cell - 1e-9) * zo->cell;
+  fz_status st = fz_dem_load(c, &sc->site, half, &sc->dem, err);
+  if (st != FZ_OK || !sc->dem.z)
+    return st;
+  static const char *const given[] = {"site.ground_height_m", "environment.site_altitude"};
+  for (size_t i = 0; i < sizeof given / sizeof given[0]; i++)
+    if (fz_config_has(c, given[i])) {
+      char msg[300];
+      snprintf(msg, sizeof msg,
+               "the ground's height at the burst is the DEM's (site.dem, %.2f m there): give "
+               "neither site.ground_height_m nor environment.site_altitude with it",
+               sc->dem.height_m);
+      const char *keys[] = {given[i], NULL};
+      return cfg_error(c, err, msg, keys);
+    }
+  sc->site.ground_height_m = sc->dem.height_m;
+  sc->site.dem_slope_deg = sc->dem.slope_deg;
+  sc->farm.flight.terrain = &sc->dem.t;
+  return FZ_OK;
+}
+
 static int choice(const fz_config *c, const char *path, const char *def, const char *second) {
   return strcmp(get_str(c, path, def), second) == 0;
 }
@@ -352,7 +379,8 @@ fz_status fz_scenario_build(const fz_config *c, fz_scenario *sc, fz_error *err) 
   if ((st = fz_config_build_atmosphere(c, &fa->atm, err)) != FZ_OK ||
       (st = fz_config_build_flight_opts(c, &fa->flight, err)) != FZ_OK)
     return st;
-  if ((st = fz_site_atmosphere(c, &sc->site, &fa->atm, err)) != FZ_OK)
+  if ((st = build_terrain(c, sc, err)) != FZ_OK ||
+      (st = fz_site_atmosphere(c, &sc->site, &fa->atm, err)) != FZ_OK)
     return st;
   /* A hazard study needs the statistics of many chaotic launch transients, not each flight to
    * 1e-6: with rtol 1e-3 and atol_q 2e-5 the 155 mm metrics stay within 0.15 standard errors of

@@ -6,6 +6,7 @@
 #define FZ_BUILD_HAZARD_H
 
 #include "config.h"
+#include "dem.h"
 #include "fz_hazard.h"
 #include "site.h"
 
@@ -23,6 +24,7 @@ typedef struct {
   uint64_t seed;
   int fragments_table;
   fz_site site; /* where it is on the map (site.h); site.set = 0 without */
+  fz_dem dem;   /* the terrain of site.dem (dem.h; dem.z NULL without), farm.flight.terrain's */
   char *inputs; /* the mass tables read (infile.h, fz_infile_note lines; malloc'd), or NULL */
 } fz_scenario;
 

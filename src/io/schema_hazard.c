@@ -566,6 +566,13 @@ const fz_cfg_key fz_cfg_schema_hazard[] = {
      .unit = "m",
      .doc = "Height of the ground at the burst above sea level (the map's vertical datum): "
             "recorded, and the atmosphere's environment.site_altitude (give one, or both equal)."},
+    {.path = "site.dem",
+     .type = FZ_CFG_STRING,
+     .def_str = "none (flat ground, the plane environment.z_ground)",
+     .unit = "",
+     .doc = "Digital elevation model (a GeoTIFF or any raster GDAL reads) in site.crs, north up, "
+            "with heights under the whole zone grid: the ground's surface (impacts and ricochets "
+            "on its local slope); its height at the burst is the site's ground height."},
     {.path = NULL},
 };
 

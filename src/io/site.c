@@ -17,7 +17,8 @@ static const double deg2rad = 0.017453292519943295769;
 
 void fz_site_free(fz_site *s) {
   free(s->wkt);
-  s->wkt = NULL;
+  free(s->dem);
+  s->wkt = s->dem = NULL;
 }
 
 /* "file:line: key ...: msg" */
@@ -214,9 +215,10 @@ static fz_status site_locate(const fz_config *c, fz_site *s, site_proj *p, fz_er
 fz_status fz_site_build(const fz_config *c, fz_site *s, double *azimuth, fz_error *err) {
   memset(s, 0, sizeof *s);
   s->bearing_deg = s->ground_height_m = s->convergence_deg = NAN;
-  s->scale_factor = NAN;
+  s->scale_factor = s->dem_slope_deg = NAN;
   if (!fz_config_has(c, "site.lat_lon_deg") && !fz_config_has(c, "site.origin")) {
-    static const char *const need[] = {"site.crs", "site.bearing_deg", "site.ground_height_m"};
+    static const char *const need[] = {"site.crs", "site.bearing_deg", "site.ground_height_m",
+                                       "site.dem"};
     for (size_t i = 0; i < sizeof need / sizeof need[0]; i++)
       if (fz_config_has(c, need[i]))
         return key_error(c, need[i], err,
@@ -241,6 +243,13 @@ fz_status fz_site_build(const fz_config *c, fz_site *s, double *azimuth, fz_erro
   if (st != FZ_OK)
     return st;
   fz_config_get_real(c, "site.ground_height_m", &s->ground_height_m);
+  const char *dem = NULL;
+  if (fz_config_has(c, "site.dem") && fz_config_get_string(c, "site.dem", &dem)) {
+    char path[4096];
+    fz_config_resolve_file(c, "site.dem", dem, path, sizeof path);
+    if (!(s->dem = strdup(path)))
+      return fz_error_set(err, FZ_ENOMEM, "out of memory (site.dem)");
+  }
   if (fz_config_has(c, "site.bearing_deg") && fz_config_has(c, "munition.azimuth_deg"))
     return key_error(c, "site.bearing_deg", err,
                      "the axis is given twice, with munition.azimuth_deg: give one of them");
@@ -303,5 +312,10 @@ fz_status fz_site_write(hid_t f, const fz_site *s, fz_error *err) {
   const double t[6] = {s->easting - s->burst[0], 1, 0, s->northing - s->burst[1], 0, 1};
   if (st == FZ_OK && H5LTset_attribute_double(f, "site", "local_to_map", t, 6) < 0)
     st = fz_error_set(err, FZ_EIO, "cannot write /site local_to_map");
+  /* the terrain: the DEM as resolved, its slope at the burst (docs/gis.md sec. 5) */
+  if (st == FZ_OK && s->dem)
+    st = fz_h5_attr_string(f, "site", "dem", s->dem, err);
+  if (st == FZ_OK && s->dem)
+    st = fz_h5_attr_double(f, "site", "dem_slope_deg", s->dem_slope_deg, err);
   return st;
 }

@@ -32,6 +32,8 @@ typedef struct {
   double scale_factor;      /**< PROJ's point scale factor (parallel) at the site */
   double ground_height_m;   /**< ground height at the burst (NaN: not given) */
   double burst[2];          /**< local x, y of the burst (munition.burst) */
+  char *dem;                /**< site.dem as resolved (malloc'd), or NULL: flat ground */
+  double dem_slope_deg;     /**< the DEM's slope at the burst's ground point (NaN: no DEM) */
 } fz_site;
 
 /** The site of config c into s (s->set = 0 without one). With site.bearing_deg, *azimuth
