@@ -6,7 +6,8 @@
  *   files                   write_file, read_file
  *   running $FZ_PROG        run_result, fzt_run, run_free
  *   JSON                    json_number
- *   fixtures                fzt_weak_cylinder (hazard farm), rig, trace, collect (flights)
+ *   fixtures                fzt_weak_cylinder (hazard farm), rig, fzt_rig_init,
+ *                           fzt_rig_vacuum, trace, collect (flights)
  *   zone files              fzt_expect_same_h5 (bitwise comparison of two outputs),
  *                           fzt_attr_strings (an attribute of too many strings)
  */
@@ -253,6 +254,40 @@ typedef struct {
   fz_flight_opts o;
   fz_solver *s;
 } rig;
+
+/* A rig for a body of semi-axes a, b, c and mass (inertia, may be NULL, overriding
+ * docs/model.md eq. 27) with the aerodynamics of preset, the default atmosphere and the
+ * library's default options; free with fzt_rig_free. */
+static inline void fzt_rig_init(rig *r, double a, double b, double c, double mass,
+                                const double *inertia, fz_aero_preset preset) {
+  fz_error err;
+  memset(r, 0, sizeof *r);
+  cr_assert_eq(fz_body_init(&r->body, a, b, c, mass, 0.0, inertia, &err), FZ_OK, "%s", err.msg);
+  fz_aero_model m;
+  fz_aero_model_preset(&m, preset);
+  r->aero = fz_aero_create(&m, &r->body, &err);
+  cr_assert_not_null(r->aero, "%s", err.msg);
+  fz_atmosphere_default(&r->atm);
+  r->p.body = &r->body;
+  r->p.aero = r->aero;
+  r->p.atm = &r->atm;
+  fz_flight_opts_default(&r->o);
+  r->s = fz_solver_create(&err);
+  cr_assert_not_null(r->s, "%s", err.msg);
+}
+
+/* The same in vacuum (a constant atmosphere of density 0), 7.89 g, Newtonian preset (which the
+ * air then never reaches). */
+static inline void fzt_rig_vacuum(rig *r, double a, double b, double c, const double *inertia) {
+  fzt_rig_init(r, a, b, c, 7.89e-3, inertia, FZ_AERO_NEWTONIAN);
+  r->atm.model = FZ_ATM_CONSTANT;
+  r->atm.rho = 0.0;
+}
+
+static inline void fzt_rig_free(rig *r) {
+  fz_solver_free(r->s);
+  fz_aero_free(r->aero);
+}
 
 /* The samples of a flight, as collect (an fz_fly sample callback) keeps them. */
 typedef struct {

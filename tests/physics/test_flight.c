@@ -14,21 +14,7 @@ static const double deg = M_PI / 180.0;
 
 /* The paper fragment: semi-axes 10, 6, 4 mm, m = 7.89 g. */
 static void rig_init(rig *r, fz_aero_preset preset) {
-  fz_error err;
-  memset(r, 0, sizeof *r);
-  cr_assert_eq(fz_body_init(&r->body, 0.010, 0.006, 0.004, 7.89e-3, 0.0, NULL, &err), FZ_OK, "%s",
-               err.msg);
-  fz_aero_model m;
-  fz_aero_model_preset(&m, preset);
-  r->aero = fz_aero_create(&m, &r->body, &err);
-  cr_assert_not_null(r->aero, "%s", err.msg);
-  fz_atmosphere_default(&r->atm);
-  r->p.body = &r->body;
-  r->p.aero = r->aero;
-  r->p.atm = &r->atm;
-  fz_flight_opts_default(&r->o);
-  r->s = fz_solver_create(&err);
-  cr_assert_not_null(r->s, "%s", err.msg);
+  fzt_rig_init(r, 0.010, 0.006, 0.004, 7.89e-3, NULL, preset);
 }
 
 static void rig_vacuum(rig *r) {
@@ -44,8 +30,7 @@ static void vacuum_tolerances(fz_flight_opts *o) {
 }
 
 static void rig_free(rig *r) {
-  fz_solver_free(r->s);
-  fz_aero_free(r->aero);
+  fzt_rig_free(r);
 }
 
 /* The paper's 15 degree case (docs/model.md sec. 1 and the source paper): V0 = 1000 m/s in the x-z
@@ -471,25 +456,12 @@ Test(flight, point_mass_speed_decays_exponentially_with_distance) {
 /* A flat natural fragment (10 g, c/a 0.13, b/a 0.6) at 1000 m/s with a random-looking attitude
  * and a 50 rev/s spin in sea-level air, g0 = 0: the default fragment preset. */
 static void rig_flat_fragment(rig *r, fz_state *s0) {
-  fz_error err;
-  memset(r, 0, sizeof *r);
   const double a = 0.0157;
-  cr_assert_eq(fz_body_init(&r->body, a, 0.6 * a, 0.13 * a, 0.010, 0.0, NULL, &err), FZ_OK);
-  fz_aero_model m;
-  fz_aero_model_preset(&m, FZ_AERO_FRAGMENT);
-  r->aero = fz_aero_create(&m, &r->body, &err);
-  cr_assert_not_null(r->aero, "%s", err.msg);
-  fz_atmosphere_default(&r->atm);
+  fzt_rig_init(r, a, 0.6 * a, 0.13 * a, 0.010, NULL, FZ_AERO_FRAGMENT);
   r->atm.model = FZ_ATM_CONSTANT;
-  r->p.body = &r->body;
-  r->p.aero = r->aero;
-  r->p.atm = &r->atm;
-  fz_flight_opts_default(&r->o);
   r->o.g0 = 0.0;
   r->o.t_max = 0.5;
   r->o.dt_out = 1e-4;
-  r->s = fz_solver_create(&err);
-  cr_assert_not_null(r->s);
   const fz_state st = {{0, 0, 10.0}, {1000.0, 0, 0}, {1, 0, 0, 0}, {180.0, -250.0, 120.0}};
   *s0 = st;
   fz_quat_from_abg(0.7, -0.4, 1.9, s0->q);

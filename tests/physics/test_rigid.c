@@ -16,20 +16,7 @@
 
 /* Vacuum, no gravity, tight tolerances; inertia (may be NULL) overrides eq. 27. */
 static void rig_init(rig *r, double a, double b, double c, const double *inertia) {
-  fz_error err;
-  memset(r, 0, sizeof *r);
-  cr_assert_eq(fz_body_init(&r->body, a, b, c, 7.89e-3, 0.0, inertia, &err), FZ_OK, "%s", err.msg);
-  fz_aero_model m;
-  fz_aero_model_preset(&m, FZ_AERO_NEWTONIAN);
-  r->aero = fz_aero_create(&m, &r->body, &err);
-  cr_assert_not_null(r->aero, "%s", err.msg);
-  fz_atmosphere_default(&r->atm);
-  r->atm.model = FZ_ATM_CONSTANT;
-  r->atm.rho = 0.0;
-  r->p.body = &r->body;
-  r->p.aero = r->aero;
-  r->p.atm = &r->atm;
-  fz_flight_opts_default(&r->o);
+  fzt_rig_vacuum(r, a, b, c, inertia);
   r->o.g0 = 0.0;
   r->o.t_max = 10.0;
   r->o.rtol = 1e-12;
@@ -38,13 +25,10 @@ static void rig_init(rig *r, double a, double b, double c, const double *inertia
   r->o.atol_q = 1e-14;
   r->o.atol_w = 1e-12;
   r->o.dt_out = 0.01;
-  r->s = fz_solver_create(&err);
-  cr_assert_not_null(r->s, "%s", err.msg);
 }
 
 static void rig_free(rig *r) {
-  fz_solver_free(r->s);
-  fz_aero_free(r->aero);
+  fzt_rig_free(r);
 }
 
 static void fly_spin(rig *r, const double w[3], trace *tr, fz_flight_result *res) {

@@ -12,34 +12,17 @@
 
 static const double g = 9.81;
 
-/* a sphere of radius rad (mass 7.89 g) in vacuum, Newtonian preset (no air: it does not act),
- * the tight tolerances of the vacuum tests of test_flight.c */
+/* a sphere of radius rad in vacuum (fzt_rig_vacuum), the tight tolerances of the vacuum tests
+ * of test_flight.c */
 static void rig_sphere(rig *r, double rad) {
-  fz_error err;
-  memset(r, 0, sizeof *r);
-  cr_assert_eq(fz_body_init(&r->body, rad, rad, rad, 7.89e-3, 0.0, NULL, &err), FZ_OK, "%s",
-               err.msg);
-  fz_aero_model m;
-  fz_aero_model_preset(&m, FZ_AERO_NEWTONIAN);
-  r->aero = fz_aero_create(&m, &r->body, &err);
-  cr_assert_not_null(r->aero, "%s", err.msg);
-  fz_atmosphere_default(&r->atm);
-  r->atm.model = FZ_ATM_CONSTANT;
-  r->atm.rho = 0.0;
-  r->p.body = &r->body;
-  r->p.aero = r->aero;
-  r->p.atm = &r->atm;
-  fz_flight_opts_default(&r->o);
+  fzt_rig_vacuum(r, rad, rad, rad, NULL);
   r->o.g0 = g;
   r->o.rtol = 1e-10;
   r->o.atol_r = r->o.atol_v = 1e-10;
-  r->s = fz_solver_create(&err);
-  cr_assert_not_null(r->s, "%s", err.msg);
 }
 
 static void rig_done(rig *r) {
-  fz_solver_free(r->s);
-  fz_aero_free(r->aero);
+  fzt_rig_free(r);
 }
 
 static fz_flight_result fly(rig *r, const fz_state *s0) {
