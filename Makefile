@@ -293,8 +293,10 @@ $(BUILD)/tests/io/test_fuzz_replay.o: $(wildcard tests/fuzz/*.c tests/fuzz/*.h) 
 
 # ---- memcheck ----
 # make memcheck  valgrind memcheck of the release program (-O2 -g) on the paper fragment's full
-#   trajectory (HDF5 + CSV + JSON), a tiny hazard run (8 flights, 1 thread, /fragments) and
-#   fragzone-export of one with a site.
+#   trajectory (HDF5 + CSV + JSON), a tiny hazard run (8 flights, 1 thread, /fragments),
+#   fragzone-export of one with a site, and one on a DEM (scripts/make_dem.py) with the DEM
+#   reader fragzone-export --dem-window it starts (run again under valgrind: fragzone's child
+#   runs without it).
 #   Any memory error and any leak of any kind, even "still reachable", fails the target; the
 #   only exceptions are the library-internal blocks of libgomp and thread-safe HDF5 named in
 #   tests/valgrind.supp. About 15 s. Not with SAN=1 (valgrind cannot run ASan binaries).
@@ -314,6 +316,13 @@ memcheck: $(PROG) $(EXPORT_PROG)
 	$(PROG) hazard configs/demo.cfg --set simulation.samples=4 --set fragments.strata=2 --threads 1 \
 	  --set 'site.lat_lon_deg=[45.0,17.0]' -o $(MEMCHECK_DIR)/site.h5 > /dev/null
 	$(VALGRIND) $(EXPORT_PROG) $(MEMCHECK_DIR)/site.h5 --dir $(MEMCHECK_DIR)/export > /dev/null
+	/usr/bin/python3 scripts/make_dem.py $(MEMCHECK_DIR)/dem.tif --centre 500000 5000000 \
+	  --half 500 --height 300 --slope 0.1 0.05
+	$(VALGRIND) $(PROG) hazard configs/demo.cfg --set simulation.samples=4 --set fragments.strata=2 \
+	  --threads 1 --set 'site.origin=[500000,5000000]' --set 'site.crs="EPSG:32633"' \
+	  --set 'site.dem="$(MEMCHECK_DIR)/dem.tif"' -o $(MEMCHECK_DIR)/dem.h5 > /dev/null
+	$(VALGRIND) $(EXPORT_PROG) --dem-window $(MEMCHECK_DIR)/dem.tif EPSG:32633 499600 4999600 \
+	  500400 5000400 500000 5000000 > /dev/null
 	@echo "memcheck: no memory errors, no leaks"
 # ---- end of memcheck ----
 
