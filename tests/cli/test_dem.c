@@ -127,10 +127,13 @@ static double site_attr(const char *file, const char *name) {
   return v;
 }
 
-/* The burst at the DEM's node-free centre (between four pixel centres): bilinear on a plane is
- * the plane, so the height is 312 m and the slope atan(hypot(0.2, 0.1)) to round-off (1e-9). */
+/* A plane rising to the east and north, 312 m at the site, the DEM's centre 37 m east and 23 m
+ * south of it: bilinear on a plane is the plane, so the height at the burst is 312 m and the
+ * slope atan(hypot(0.2, 0.1)) to round-off (1e-9; heights of 300 m carry 6e-14 m ulps). The
+ * window read mirrored north-south (GDAL's rows run north to south) gives 311.4 m (tried): the
+ * burst is off the window's centre, so a mirrored or shifted window moves its height. */
 Test(dem, a_tilted_dem_gives_the_sites_ground_height_and_slope_at_the_burst) {
-  const dem_spec tilt = {"EPSG:32633", 0, 0, 600, 312.0, 0.2, 0.1, 0};
+  const dem_spec tilt = {"EPSG:32633", 37, -23, 600, 312.0, 0.2, 0.1, 0};
   run_result r = hazard("t.h5", dem_set(make_dem("tilt.tif", tilt)), "zone.cell=5");
   cr_assert_eq(r.status, 0, "%s", r.err);
   const char *z = fzt_path(tmpdir, "t.h5");
