@@ -226,7 +226,7 @@ fz_status fz_scenario_segment_error(const fz_config *c, const char *lmsg, fz_err
 static fz_status build_terrain(const fz_config *c, fz_scenario *sc, fz_error *err) {
   const fz_zone_opts *zo = &sc->zo;
   const double half = 0.5 * ceil(2 * zo->half_extent / zo->cell - 1e-9) * zo->cell;
-  fz_status st = fz_dem_load(c, &sc->site, half, &sc->dem, err);
+  fz_status st = fz_dem_load(c, &sc->site, half, &sc->dem, &sc->inputs, err);
   if (st != FZ_OK || !sc->dem.z)
     return st;
   static const char *const given[] = {"site.ground_height_m", "environment.site_altitude"};

@@ -5,6 +5,7 @@
  * local frame as heights relative to the burst's ground point.
  */
 #include "dem.h"
+#include "infile.h"
 
 #include <errno.h>
 #include <limits.h>
@@ -144,7 +145,8 @@ static fz_status parse_answer(const fz_config *c, const char *path, const char *
   return FZ_OK;
 }
 
-fz_status fz_dem_load(const fz_config *c, const fz_site *s, double half, fz_dem *d, fz_error *err) {
+fz_status fz_dem_load(const fz_config *c, const fz_site *s, double half, fz_dem *d, char **inputs,
+                      fz_error *err) {
   memset(d, 0, sizeof *d);
   const char *name = NULL;
   if (!fz_config_has(c, "site.dem") || !fz_config_get_string(c, "site.dem", &name))
@@ -182,6 +184,11 @@ fz_status fz_dem_load(const fz_config *c, const fz_site *s, double half, fz_dem 
   }
   double grid0[2] = {0, 0};
   fz_status st = parse_answer(c, path, out, n, status, d, grid0, err);
+  /* the window read is an input a resume must find unchanged (docs/cluster.md, "Long runs"):
+   * its digest, not the whole file's, since only the heights under the zone enter the run */
+  if (st == FZ_OK && inputs &&
+      fz_infile_note(inputs, "site.dem", "DEM window of", path, out, n) != FZ_OK)
+    st = fz_error_set(err, FZ_ENOMEM, "out of memory (site.dem)");
   free(out);
   if (st != FZ_OK)
     return st;

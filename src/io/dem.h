@@ -32,8 +32,10 @@ typedef struct {
  *  (site s, its CRS), for the local ground z_ground: into d (d->z NULL and FZ_OK without
  *  site.dem). FZ_EINPUT names the file and key: a DEM fragzone-export cannot read, without a
  *  CRS or in another CRS than the site's, not north up, the burst outside it, the zone not
- *  covered, nodata under the zone. Free with fz_dem_free, also after a failure. */
-fz_status fz_dem_load(const fz_config *c, const fz_site *s, double half, fz_dem *d, fz_error *err);
+ *  covered, nodata under the zone. The window read is noted in *inputs (fz_infile_note; NULL:
+ *  not noted), for a resume to find it unchanged. Free with fz_dem_free, also after a failure. */
+fz_status fz_dem_load(const fz_config *c, const fz_site *s, double half, fz_dem *d, char **inputs,
+                      fz_error *err);
 void fz_dem_free(fz_dem *d);
 
 /** fragzone-export --dem-window FILE CRS EMIN NMIN EMAX NMAX EB NB: the protocol's reader

@@ -194,3 +194,32 @@ Test(dem, a_ground_height_beside_a_dem_is_refused) {
   expect_refused(hazard("z.h5", dem_set(make_dem("flat.tif", flat)), "site.ground_height_m=300"),
                  "site.ground_height_m", "the ground's height at the burst is the DEM's");
 }
+
+/* The heights under the zone are an input like a mass table: a DEM edited between a killed
+ * run and its --resume would mix two terrains in one file, so the resume is refused, naming
+ * site.dem, and the partial file is kept. The kill is the program's own, after its first
+ * checkpoint (FZ_CRASH_AT, src/io/crashpoint.h): no timing. */
+Test(dem, a_dem_edited_between_sessions_is_refused_on_resume) {
+  const char *d = make_dem("edit.tif", flat);
+  setenv("FZ_CRASH_AT", "checkpoint:1", 1);
+  run_result a = hazard("z.h5", dem_set(d), "simulation.block=50");
+  unsetenv("FZ_CRASH_AT");
+  cr_assert_lt(a.status, 0, "the run was to be killed at its first checkpoint: exit %d: %s",
+               a.status, a.err);
+  run_free(&a);
+  cr_assert_eq(access(fzt_path(tmpdir, "z.h5.partial"), F_OK), 0, "no partial file");
+  dem_spec raised = flat;
+  raised.sy = 0.01; /* 1 m in 100 m: the heights under the zone change */
+  make_dem("edit.tif", raised);
+  char o[600];
+  snprintf(o, sizeof o, "%s", fzt_path(tmpdir, "z.h5"));
+  run_result r =
+      fzt_run(tmpdir, "hazard", fzt_config("demo.cfg"), "--set", "site.origin=[500000,5000000]",
+              "--set", "site.crs=\"EPSG:32633\"", "--set", "simulation.samples=100", "--set",
+              dem_set(d), "--set", "simulation.block=50", "-o", o, "--resume", NULL);
+  cr_expect_eq(r.status, 2, "exit %d: %s", r.status, r.err);
+  cr_expect(strstr(r.err, "(site.dem) has changed") != NULL, "%s", r.err);
+  cr_expect(access(o, F_OK) != 0, "a refused resume wrote the output");
+  cr_expect_eq(access(fzt_path(tmpdir, "z.h5.partial"), F_OK), 0, "the partial file is kept");
+  run_free(&r);
+}
