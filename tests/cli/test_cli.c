@@ -125,6 +125,20 @@ Test(cli, unknown_key_exits_2_naming_file_line_and_key) {
   expect_bad(run("trajectory", "unk.cfg", "-o", "out.h5", "--csv", "out.csv", NULL), needles);
 }
 
+/* A message quotes what it was given: an escape sequence in a key (here one that retitles
+ * the terminal and clears it) reaches stderr as '?', not as control characters. */
+Test(cli, an_escape_sequence_in_a_key_is_not_echoed_to_the_terminal) {
+  write_file(tmp("esc.cfg"), "fragment = { semi_axes_mm = [10.0, 6.0, 4.0]; };\n"
+                             "launch = { speed = 100.0; };\n");
+  run_result r = run("trajectory", "esc.cfg", "-o", "out.h5", "--set",
+                     "\033]0;pwned\007\033[2Jlaunch.x=1", NULL);
+  cr_expect_eq(r.status, 2, "exit %d: %s", r.status, r.err);
+  cr_expect(strstr(r.err, "pwned") != NULL, "the key is quoted: %s", r.err);
+  cr_expect(strchr(r.err, '\033') == NULL && strchr(r.err, '\007') == NULL,
+            "a control character reached stderr: %s", r.err);
+  run_free(&r);
+}
+
 /* libconfig 1.5 exits the process from its scanner on an @include of a directory; the reader
  * checks every include first (found by fuzzing: tests/fuzz/crashes/). */
 Test(cli, include_of_a_directory_exits_2_naming_file_and_line) {
