@@ -427,15 +427,16 @@ const fz_cfg_key fz_cfg_schema_hazard[] = {
      .hi = 1,
      .flags = FZ_CFG_HI_OPEN,
      .unit = "",
-     .doc = "> 0: keep adding rounds until the relative standard error of hfd_ground_m is "
+     .doc = "> 0: keep adding rounds until the relative standard error of hfd_m is "
             "below it, or the rounds or max_flights are spent (--target-stderr); 0 = off."},
     {.path = "simulation.max_flights",
      FZ_CFG_INT1(0),
      .lo = 0,
      .hi = 1e15,
      .unit = "",
-     .doc = "Flight budget of target_stderr (an error without it): no round is started that "
-            "would pass it (--max-flights); 0 = no budget but the rounds."},
+     .doc = "Flight budget of target_stderr (an error without it): after the first round, "
+            "which is always flown whole, no round is started that would pass it "
+            "(--max-flights); 0 = no budget but the rounds."},
     /* zone: docs/model.md sec. 8 */
     {.path = "zone.half_extent",
      FZ_CFG_REAL1(500.0),
