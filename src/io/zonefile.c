@@ -173,23 +173,41 @@ static int string_list(hid_t ds, hid_t space, hsize_t *n) {
   return ok;
 }
 
-static int root_attr_double(hid_t file, const char *name, double *v) {
-  hid_t root = H5Gopen2(file, "/", H5P_DEFAULT);
-  if (root < 0)
-    return 0;
-  int ok = fz_zonefile_attr_double(root, name, v);
-  H5Gclose(root);
-  return ok;
+/* The first damaged object of a zone file, kept for the message: an object fragzone writes
+ * that is there but not of the class, rank, size or type fragzone writes is damage (or the file
+ * is not fragzone's), not an absent object, so that report never prints a file's numbers with
+ * one silently left out (docs/config.md, "report"). */
+typedef struct {
+  char what[512];
+} zf_damage;
+
+static void damaged(zf_damage *d, const char *fmt, const char *a, const char *b) {
+  if (!d->what[0])
+    snprintf(d->what, sizeof d->what, fmt, a, b);
 }
 
-/* A short string root attribute into buf (empty when absent, not one string, or too long
- * for buf: the file is untrusted). */
-static void root_attr_string(hid_t file, const char *name, char *buf, size_t size) {
-  buf[0] = '\0';
+/* Attribute name of obj (at path, for the message) into *v when it is one number: 1; 0 when
+ * absent; 0 and the damage noted when it is there but not one number. */
+static int strict_double(hid_t obj, const char *path, const char *name, double *v, zf_damage *d) {
+  const htri_t e = H5Aexists(obj, name);
+  if (e == 0)
+    return 0;
+  if (e > 0 && fz_zonefile_attr_double(obj, name, v))
+    return 1;
+  damaged(d, "%s attribute %s is not one number", path, name);
+  return 0;
+}
+
+/* Root attribute name as a malloc'd string; NULL when absent, and NULL with the damage noted
+ * when it is there but not one fixed-length string of at most max bytes. */
+static char *strict_string(hid_t file, const char *name, size_t max, zf_damage *d) {
   char *s = fz_zonefile_attr_string(file, name);
-  if (s && strlen(s) < size)
-    snprintf(buf, size, "%s", s);
+  if (s && strlen(s) < max)
+    return s;
   free(s);
+  if (s || H5Aexists_by_name(file, "/", name, H5P_DEFAULT) != 0)
+    damaged(d, "%s attribute %s is not one string", "/", name);
+  return NULL;
 }
 
 #define ZF_MAX_STRING_EACH 65536u    /* bytes of one string of a /metrics list */
@@ -307,6 +325,7 @@ static int read_strings(hid_t ds, hid_t space, size_t n, char ***out) {
 typedef struct {
   fz_zonefile *zf;
   int oom;
+  zf_damage *dmg;
 } list_ctx;
 
 /* One /metrics dataset into the list: a scalar with its se (and beyond_grid), a 1-D list of
@@ -315,15 +334,19 @@ typedef struct {
 static herr_t read_one(hid_t g, const char *name, const H5L_info_t *info, void *user) {
   list_ctx *lc = user;
   fz_zonefile *zf = lc->zf;
-  if (info->type != H5L_TYPE_HARD)
+  if (info->type != H5L_TYPE_HARD) {
+    damaged(lc->dmg, "/metrics/%s is a soft or external link%s", name, "");
     return 0;
+  }
   if (zf->n_metrics >= ZF_MAX_METRICS) {
     zf->metrics_incomplete = 1;
     return 1; /* stop: a zone file has a few dozen */
   }
   hid_t ds = H5Dopen2(g, name, H5P_DEFAULT);
-  if (ds < 0)
+  if (ds < 0) {
+    damaged(lc->dmg, "/metrics/%s cannot be opened as a dataset%s", name, "");
     return 0;
+  }
   fz_zf_metric *grown = realloc(zf->metrics, (zf->n_metrics + 1) * sizeof *grown);
   char *copy = strdup(name);
   if (grown)
@@ -345,19 +368,25 @@ static herr_t read_one(hid_t g, const char *name, const H5L_info_t *info, void *
   int rc = 0;
   if (own && numeric && H5Sget_simple_extent_type(space) == H5S_SCALAR) {
     double bg = NAN;
+    char at[200];
+    snprintf(at, sizeof at, "/metrics/%s", name);
     m->kind = FZ_ZF_SCALAR;
-    H5Dread(ds, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, &m->value);
-    m->has_se = fz_zonefile_attr_double(ds, "se", &m->se);
-    m->has_beyond = fz_zonefile_attr_double(ds, "beyond_grid", &bg);
+    if (H5Dread(ds, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, &m->value) < 0)
+      damaged(lc->dmg, "%s cannot be read%s", at, "");
+    m->has_se = strict_double(ds, at, "se", &m->se, lc->dmg);
+    m->has_beyond = strict_double(ds, at, "beyond_grid", &bg, lc->dmg);
     m->beyond_grid = m->has_beyond && bg != 0;
-    double ex = 0, re = 0;
-    m->exact = fz_zonefile_attr_double(ds, "exact", &ex) && ex != 0;
-    m->ring_edge = fz_zonefile_attr_double(ds, "ring_edge", &re) && re != 0;
+    double ex = 0, re = 0, sec = 0;
+    m->exact = strict_double(ds, at, "exact", &ex, lc->dmg) && ex != 0;
+    m->ring_edge = strict_double(ds, at, "ring_edge", &re, lc->dmg) && re != 0;
+    strict_double(ds, at, "sector", &sec, lc->dmg);
   } else if (own && string_list(ds, space, &n)) {
     m->kind = FZ_ZF_STRINGS;
     m->n = (size_t)n;
     const int got = read_strings(ds, space, m->n, &m->strings);
     m->ok = got == 1;
+    if (got == 0)
+      damaged(lc->dmg, "/metrics/%s: its strings cannot be read%s", name, "");
     rc = got < 0 ? -1 : 0;
   } else if (own && numeric && fz_zonefile_extent(space, 1, ZF_MAX_LIST, &n)) {
     m->kind = FZ_ZF_NUMBERS;
@@ -365,7 +394,14 @@ static herr_t read_one(hid_t g, const char *name, const H5L_info_t *info, void *
     m->numbers = malloc((n ? n : 1) * sizeof *m->numbers);
     m->ok = m->numbers && (n == 0 || H5Dread(ds, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT,
                                              m->numbers) >= 0);
+    if (m->numbers && !m->ok)
+      damaged(lc->dmg, "/metrics/%s cannot be read%s", name, "");
     rc = m->numbers ? 0 : -1;
+  } else {
+    damaged(lc->dmg,
+            "/metrics/%s is not one number, a list of numbers or a list of strings stored in the "
+            "file%s",
+            name, "");
   }
   if (type >= 0)
     H5Tclose(type);
@@ -379,9 +415,12 @@ static herr_t read_one(hid_t g, const char *name, const H5L_info_t *info, void *
 
 /* The failed flights by reason, from /metrics/failure_reasons and failure_counts; none
  * when either cannot be read or their lengths differ. */
-static int read_failures(hid_t g, fz_zonefile *zf) {
-  dataset_double(g, "flights_failed", &zf->flights_failed);
-  dataset_double(g, "flights", &zf->flights);
+static int read_failures(hid_t g, fz_zonefile *zf, zf_damage *dmg) {
+  if (!dataset_double(g, "flights_failed", &zf->flights_failed) &&
+      H5Lexists(g, "flights_failed", H5P_DEFAULT) != 0)
+    damaged(dmg, "/metrics/%s is not one number%s", "flights_failed", "");
+  if (!dataset_double(g, "flights", &zf->flights) && H5Lexists(g, "flights", H5P_DEFAULT) != 0)
+    damaged(dmg, "/metrics/%s is not one number%s", "flights", "");
   hsize_t n = 0, nc = 0;
   hid_t ds = fz_zonefile_open_dataset(g, "failure_reasons");
   hid_t sp = ds >= 0 ? H5Dget_space(ds) : H5I_INVALID_HID;
@@ -391,6 +430,9 @@ static int read_failures(hid_t g, fz_zonefile *zf) {
   const int shapes = string_list(ds, sp, &n) && ct >= 0 && H5Tget_class(ct) == H5T_INTEGER &&
                      fz_zonefile_numeric_type(ct) && fz_zonefile_extent(csp, 1, ZF_MAX_LIST, &nc) &&
                      nc == n;
+  if (!shapes && (ds >= 0 || cds >= 0))
+    damaged(dmg, "/metrics/%s and /metrics/%s are not lists of equal length (strings, integers)",
+            "failure_reasons", "failure_counts");
   int rc = 0;
   if (shapes && n > 0) {
     char **names = NULL;
@@ -405,6 +447,9 @@ static int read_failures(hid_t g, fz_zonefile *zf) {
         free(names[i]);
       free(names);
       free(counts);
+      if (got >= 0)
+        damaged(dmg, "/metrics/%s or /metrics/%s cannot be read", "failure_reasons",
+                "failure_counts");
       rc = got < 0 ? -1 : 0;
     }
   }
@@ -467,30 +512,35 @@ fz_status fz_zonefile_read(const char *path, fz_zonefile *zf, fz_error *err) {
     H5Fclose(file);
     return fz_error_set(err, FZ_EINPUT, "%s: cannot open /metrics", path);
   }
+  zf_damage dmg = {""};
+  hid_t root = H5Gopen2(file, "/", H5P_DEFAULT);
   zf->wall_s = zf->flights_per_s = zf->threads = zf->seed = zf->samples = NAN;
   zf->rounds = zf->ranks = zf->sessions = 1;
   zf->hfd_rel_stderr = NAN;
   zf->target_stderr = zf->converged = 0;
-  root_attr_double(file, "wall_s", &zf->wall_s);
-  root_attr_double(file, "flights_per_s", &zf->flights_per_s);
-  root_attr_double(file, "threads", &zf->threads);
-  root_attr_double(file, "seed", &zf->seed);
-  root_attr_double(file, "samples", &zf->samples);
-  root_attr_double(file, "rounds", &zf->rounds);
-  root_attr_double(file, "hfd_rel_stderr", &zf->hfd_rel_stderr);
-  root_attr_double(file, "target_stderr", &zf->target_stderr);
-  root_attr_double(file, "ranks", &zf->ranks);
-  root_attr_double(file, "sessions", &zf->sessions);
-  root_attr_double(file, "converged", &zf->converged);
+  strict_double(root, "/", "wall_s", &zf->wall_s, &dmg);
+  strict_double(root, "/", "flights_per_s", &zf->flights_per_s, &dmg);
+  strict_double(root, "/", "threads", &zf->threads, &dmg);
+  strict_double(root, "/", "seed", &zf->seed, &dmg);
+  strict_double(root, "/", "samples", &zf->samples, &dmg);
+  strict_double(root, "/", "rounds", &zf->rounds, &dmg);
+  strict_double(root, "/", "hfd_rel_stderr", &zf->hfd_rel_stderr, &dmg);
+  strict_double(root, "/", "target_stderr", &zf->target_stderr, &dmg);
+  strict_double(root, "/", "ranks", &zf->ranks, &dmg);
+  strict_double(root, "/", "sessions", &zf->sessions, &dmg);
+  strict_double(root, "/", "converged", &zf->converged, &dmg);
   zf->e_crit_J = zf->hazard_area_m2 = zf->a_target_m2 = zf->a_top_m2 = NAN;
-  root_attr_double(file, "e_crit_J", &zf->e_crit_J);
-  root_attr_double(file, "hazard_area_m2", &zf->hazard_area_m2);
-  root_attr_double(file, "a_target_m2", &zf->a_target_m2);
-  root_attr_double(file, "a_top_m2", &zf->a_top_m2);
+  strict_double(root, "/", "e_crit_J", &zf->e_crit_J, &dmg);
+  strict_double(root, "/", "hazard_area_m2", &zf->hazard_area_m2, &dmg);
+  strict_double(root, "/", "a_target_m2", &zf->a_target_m2, &dmg);
+  strict_double(root, "/", "a_top_m2", &zf->a_top_m2, &dmg);
   zf->grid_half_extent_m = zf->grid_r_max_m = NAN;
-  root_attr_double(file, "grid_half_extent_m", &zf->grid_half_extent_m);
-  root_attr_double(file, "grid_r_max_m", &zf->grid_r_max_m);
-  root_attr_string(file, "ground", zf->ground, sizeof zf->ground);
+  strict_double(root, "/", "grid_half_extent_m", &zf->grid_half_extent_m, &dmg);
+  strict_double(root, "/", "grid_r_max_m", &zf->grid_r_max_m, &dmg);
+  char *ground = strict_string(file, "ground", sizeof zf->ground, &dmg);
+  if (ground)
+    snprintf(zf->ground, sizeof zf->ground, "%s", ground);
+  free(ground);
   struct {
     const char *name;
     char **v;
@@ -507,10 +557,10 @@ fz_status fz_zonefile_read(const char *path, fz_zonefile *zf, fz_error *err) {
               {"config_resolved", &zf->config_resolved},
               {"input_warnings", &zf->input_warnings}};
   for (size_t i = 0; i < sizeof prov / sizeof prov[0]; i++)
-    *prov[i].v = fz_zonefile_attr_string(file, prov[i].name);
+    *prov[i].v = strict_string(file, prov[i].name, SIZE_MAX, &dmg);
   zf->cores = NAN;
-  root_attr_double(file, "cores", &zf->cores);
-  list_ctx lc = {.zf = zf, .oom = 0};
+  strict_double(root, "/", "cores", &zf->cores, &dmg);
+  list_ctx lc = {.zf = zf, .oom = 0, .dmg = &dmg};
   hsize_t idx = 0;
   /* in the links' own order, then sorted by name here: for a group whose links are in dense
    * storage, HDF5 1.10 lists them in name order from a table it builds, and when a link in a
@@ -520,12 +570,22 @@ fz_status fz_zonefile_read(const char *path, fz_zonefile *zf, fz_error *err) {
   zf->metrics_incomplete = zf->metrics_incomplete || it < 0;
   if (zf->n_metrics > 1)
     qsort(zf->metrics, zf->n_metrics, sizeof *zf->metrics, metric_order);
-  const int failures = lc.oom ? 0 : read_failures(g, zf);
+  const int failures = lc.oom ? 0 : read_failures(g, zf, &dmg);
   H5Gclose(g);
+  if (root >= 0)
+    H5Gclose(root);
   H5Fclose(file);
   if (lc.oom || failures < 0) {
     fz_zonefile_free(zf);
     return fz_error_set(err, FZ_ENOMEM, "%s: out of memory reading /metrics", path);
+  }
+  /* a listing that stopped part way is reported as such (cmd_report.c), whatever it left */
+  if (dmg.what[0] && !zf->metrics_incomplete) {
+    fz_zonefile_free(zf);
+    return fz_error_set(err, FZ_EINPUT,
+                        "%s: %s: a damaged zone file (fragzone writes it otherwise); nothing is "
+                        "reported from it",
+                        path, dmg.what);
   }
   return FZ_OK;
 }

@@ -95,6 +95,17 @@ static void read_ok(fz_zonefile *zf) {
   cr_assert_eq(st, FZ_OK, "%s", err.msg);
 }
 
+/* A damaged object is refused, not read as absent: report would otherwise print the file's
+ * numbers with one silently left out. The message names the object (needle). */
+static void read_refused(const char *path, const char *needle) {
+  fz_zonefile zf;
+  fz_error err;
+  cr_expect_eq(fz_zonefile_read(path, &zf, &err), FZ_EINPUT, "read as if whole");
+  cr_expect(strstr(err.msg, needle) != NULL, "names %s: %s", needle, err.msg);
+  cr_expect(strstr(err.msg, "a damaged zone file") != NULL, "%s", err.msg);
+  fz_zonefile_free(&zf);
+}
+
 /* Where the bytes of s first are in b (n bytes); fails the test when they are not. */
 static size_t find_in(const unsigned char *b, size_t n, const char *s) {
   const size_t k = strlen(s);
@@ -124,35 +135,42 @@ static unsigned char *slurp(const char *path, size_t *n) {
   return b;
 }
 
-Test(zonefile, a_root_attribute_of_24_numbers_is_absent_not_read_over_its_neighbours) {
+/* The strict reader takes fragzone's own file whole: every metric with its se. */
+Test(zonefile, a_file_as_written_is_read_whole) {
+  fz_zonefile zf;
+  read_ok(&zf);
+  const fz_zf_metric *m = find_metric(&zf, "hfd_m");
+  cr_assert_not_null(m);
+  cr_expect(m->kind == FZ_ZF_SCALAR && isfinite(m->value) && m->has_se, "hfd_m %g +- %g", m->value,
+            m->se);
+  cr_expect_gt(zf.n_metrics, 10);
+  cr_expect_eq(zf.samples, 8.0);
+  fz_zonefile_free(&zf);
+}
+
+Test(zonefile, a_root_attribute_of_24_numbers_is_refused_not_read_over_its_neighbours) {
+  /* read into one double, 24 of them overwrote the stack (exit 139) */
   hid_t f = open_rw();
   attr_of_n_doubles(f, "/", "samples", 24);
-  attr_of_n_doubles(f, "/", "wall_s", 24);
   H5Fclose(f);
-  fz_zonefile zf;
-  read_ok(&zf);
-  cr_expect(isnan(zf.samples) && isnan(zf.wall_s), "samples %g, wall_s %g", zf.samples, zf.wall_s);
-  cr_expect_eq(zf.rounds, 1.0, "the fields after samples are intact");
-  cr_expect_gt(zf.n_metrics, 10);
-  fz_zonefile_free(&zf);
+  read_refused(tmp("zone.h5"), "/ attribute samples is not one number");
 }
 
-Test(zonefile, a_metric_se_of_24_numbers_is_absent) {
+Test(zonefile, a_metric_se_of_24_numbers_is_refused) {
   hid_t f = open_rw();
   attr_of_n_doubles(f, "/metrics/max_range_m", "se", 24);
-  attr_of_n_doubles(f, "/metrics/hfd_ground_m", "beyond_grid", 24);
   H5Fclose(f);
-  fz_zonefile zf;
-  read_ok(&zf);
-  const fz_zf_metric *m = find_metric(&zf, "max_range_m"), *h = find_metric(&zf, "hfd_ground_m");
-  cr_assert(m && h);
-  cr_expect(!m->has_se && isnan(m->se), "se read: %g", m->se);
-  cr_expect(!h->has_beyond, "beyond_grid read");
-  cr_expect(isfinite(m->value), "the value itself is read");
-  fz_zonefile_free(&zf);
+  read_refused(tmp("zone.h5"), "/metrics/max_range_m attribute se is not one number");
 }
 
-Test(zonefile, flights_of_24_numbers_are_absent) {
+Test(zonefile, a_beyond_grid_flag_of_24_numbers_is_refused) {
+  hid_t f = open_rw();
+  attr_of_n_doubles(f, "/metrics/hfd_ground_m", "beyond_grid", 24);
+  H5Fclose(f);
+  read_refused(tmp("zone.h5"), "/metrics/hfd_ground_m attribute beyond_grid is not one number");
+}
+
+Test(zonefile, flights_of_24_numbers_are_refused) {
   hid_t f = open_rw();
   hsize_t n = 24;
   double v[24];
@@ -162,14 +180,10 @@ Test(zonefile, flights_of_24_numbers_are_absent) {
   H5Sclose(sp);
   H5Gclose(g);
   H5Fclose(f);
-  fz_zonefile zf;
-  read_ok(&zf);
-  cr_expect_eq(zf.flights_failed, 0.0, "absent: 0 (%g)", zf.flights_failed);
-  cr_expect_eq(zf.flights, 8.0);
-  fz_zonefile_free(&zf);
+  read_refused(tmp("zone.h5"), "/metrics/flights_failed is not one number");
 }
 
-Test(zonefile, failure_counts_longer_than_the_reasons_are_not_read) {
+Test(zonefile, failure_counts_longer_than_the_reasons_are_refused) {
   hid_t f = open_rw();
   hid_t g = H5Gopen2(f, "metrics", H5P_DEFAULT);
   hsize_t one = 1, many = 4096;
@@ -187,10 +201,8 @@ Test(zonefile, failure_counts_longer_than_the_reasons_are_not_read) {
   H5Tclose(st);
   H5Gclose(g);
   H5Fclose(f);
-  fz_zonefile zf;
-  read_ok(&zf);
-  cr_expect_eq(zf.n_failures, 0, "%zu failures read", zf.n_failures);
-  fz_zonefile_free(&zf);
+  read_refused(tmp("zone.h5"),
+               "failure_reasons and /metrics/failure_counts are not lists of equal");
 }
 
 Test(zonefile, a_fragzone_version_of_several_strings_is_not_a_fragzone_file) {
@@ -205,15 +217,11 @@ Test(zonefile, a_fragzone_version_of_several_strings_is_not_a_fragzone_file) {
   fz_zonefile_free(&zf);
 }
 
-Test(zonefile, a_ground_attribute_of_several_strings_is_absent) {
+Test(zonefile, a_ground_attribute_of_several_strings_is_refused) {
   hid_t f = open_rw();
   fzt_attr_strings(f, "ground", 40, 16); /* each fits the reader's 32 bytes; 40 of them do not */
   H5Fclose(f);
-  fz_zonefile zf;
-  read_ok(&zf);
-  cr_expect_str_empty(zf.ground);
-  cr_expect_gt(zf.n_metrics, 10, "the rest of the file is read");
-  fz_zonefile_free(&zf);
+  read_refused(tmp("zone.h5"), "/ attribute ground is not one string");
 }
 
 /* A tiny hazard run whose flights all fail (20 solver steps at most), so that the file holds
@@ -241,11 +249,7 @@ Test(zonefile, a_damaged_global_heap_does_not_crash_report) {
   run_result r = fzt_run(tmpdir, "report", "heap.h5", NULL);
   cr_expect(r.status == 0 || r.status == 2, "exit %d: %s", r.status, r.err);
   run_free(&r);
-  fz_zonefile zf;
-  fz_error err;
-  cr_assert_eq(fz_zonefile_read(tmp("heap.h5"), &zf, &err), FZ_OK, "%s", err.msg);
-  cr_expect_eq(zf.n_failures, 0, "reasons read from a damaged heap");
-  fz_zonefile_free(&zf);
+  read_refused(tmp("heap.h5"), "failure_reasons");
 }
 
 Test(zonefile, a_variable_length_string_attribute_is_not_read) {
@@ -280,7 +284,7 @@ Test(zonefile, metrics_through_an_external_link_are_refused) {
   fz_zonefile_free(&zf);
 }
 
-Test(zonefile, a_metric_stored_in_an_external_fifo_is_not_read) {
+Test(zonefile, a_metric_stored_in_an_external_fifo_is_refused_not_read) {
   /* raw data in an external file that is a FIFO: reading it would block for ever */
   cr_assert_eq(mkfifo(tmp("fifo"), 0600), 0);
   char fifo[600];
@@ -294,15 +298,11 @@ Test(zonefile, a_metric_stored_in_an_external_fifo_is_not_read) {
   H5Sclose(sp);
   H5Gclose(g);
   H5Fclose(f);
-  fz_zonefile zf;
-  read_ok(&zf);
-  const fz_zf_metric *m = find_metric(&zf, "max_range_m");
-  cr_assert_not_null(m);
-  cr_expect_eq(m->kind, FZ_ZF_OTHER, "an external dataset is named, not read");
-  fz_zonefile_free(&zf);
+  /* refused without reading it (the test would hang on the FIFO otherwise) */
+  read_refused(tmp("zone.h5"), "/metrics/max_range_m is not one number, a list");
 }
 
-Test(zonefile, a_metric_list_of_2_to_the_40_numbers_is_not_allocated) {
+Test(zonefile, a_metric_list_of_2_to_the_40_numbers_is_refused_not_allocated) {
   /* a chunked dataset declares 2^40 elements in a few bytes of metadata */
   hid_t f = open_rw();
   hid_t g = H5Gopen2(f, "metrics", H5P_DEFAULT);
@@ -314,12 +314,7 @@ Test(zonefile, a_metric_list_of_2_to_the_40_numbers_is_not_allocated) {
   H5Sclose(sp);
   H5Gclose(g);
   H5Fclose(f);
-  fz_zonefile zf;
-  read_ok(&zf);
-  const fz_zf_metric *m = find_metric(&zf, "huge");
-  cr_assert_not_null(m);
-  cr_expect_eq(m->kind, FZ_ZF_OTHER);
-  fz_zonefile_free(&zf);
+  read_refused(tmp("zone.h5"), "/metrics/huge is not one number, a list");
 }
 
 Test(zonefile, a_flipped_byte_in_the_header_of_an_attribute_is_refused_not_decoded) {
