@@ -16,6 +16,11 @@ With --p-hit LEVEL[,LEVEL...] a second table, from the polar hit probability
 and - directions, the outermost ring centre where p_hit >= LEVEL, and the area of the cells
 there that reach it (ring-sector areas): how far a standing target is at risk up and down
 the slope.
+
+With --first R, a third table from the per-fragment records (a run with --fragments): of the
+fragments whose launch direction is within 60 degrees of the axis's + and - directions, the
+weighted share whose first ground contact is within R metres of the burst: the near ground a
+slope puts in the spray's way uphill and takes away downhill.
 """
 import argparse
 
@@ -49,6 +54,16 @@ def p_hit_reach(f, g, level):
     return out
 
 
+def first_share(g, gaz, radius, bx, by):
+    """The weighted share of first impacts within radius of the burst (bx, by), of the
+    fragments whose launch direction is within 60 degrees (cosine > 0.5) of the horizontal
+    direction at grid azimuth gaz, and of gaz + pi."""
+    along = g["dir_x"][()] * np.cos(gaz) + g["dir_y"][()] * np.sin(gaz)
+    w = g["weight"][()]
+    near = np.hypot(g["first_x"][()] - bx, g["first_y"][()] - by) < radius
+    return [w[m & near].sum() / w[m].sum() for m in (along > 0.5, along < -0.5)]
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__,
                                  formatter_class=argparse.RawDescriptionHelpFormatter)
@@ -58,10 +73,12 @@ def main():
                     help="the axis as a true bearing on the map, degrees (needs /site)")
     ap.add_argument("--p-hit", default=None, metavar="LEVELS",
                     help="comma-separated p_hit levels for the second table")
+    ap.add_argument("--first", type=float, default=None, metavar="R",
+                    help="share of first impacts within R m, up and down the axis (--fragments)")
     a = ap.parse_args()
     levels = [float(v) for v in a.p_hit.split(",")] if a.p_hit else []
     name = a.axis if a.bearing is None else f"s (bearing {a.bearing:g})"
-    reach = []
+    reach, first = [], []
     print(f"| zone file | mean {name} [m] | share at {name} > 0 | q99 radius, {name} > 0 [m] "
           f"| q99 radius, {name} < 0 [m] |")
     print("|---|---|---|---|---|")
@@ -79,6 +96,11 @@ def main():
             else:  # the grid bearing, then the grid azimuth from +x toward +y
                 gaz = np.pi / 2 - np.radians(a.bearing - float(site["grid_convergence_deg"][0]))
             reach.append([p_hit_reach(f, gaz, lv) for lv in levels])
+            if a.first is not None:
+                if "fragments" not in f:
+                    raise SystemExit(f"{p}: --first needs a run with --fragments")
+                first.append(first_share(f["fragments"], gaz, a.first, site.get("burst_x_m", 0.0),
+                                         site.get("burst_y_m", 0.0)))
         X, Y = np.meshgrid(x, y)
         s = X * np.cos(gaz) + Y * np.sin(gaz)
         r = np.hypot(X, Y)
@@ -92,6 +114,12 @@ def main():
         for p, rr in zip(a.zones, reach):
             for lv, ((r1, a1), (r2, a2)) in zip(levels, rr):
                 print(f"| {p} | {lv:g} | {r1:.0f} | {a1:.0f} | {r2:.0f} | {a2:.0f} |")
+    if a.first is not None:
+        print(f"\n| zone file | first impact within {a.first:g} m, launched {name} > 0 "
+              f"| launched {name} < 0 |")
+        print("|---|---|---|")
+        for p, (up, down) in zip(a.zones, first):
+            print(f"| {p} | {up:.3f} | {down:.3f} |")
 
 
 if __name__ == "__main__":
