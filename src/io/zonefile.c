@@ -371,7 +371,10 @@ static herr_t read_one(hid_t g, const char *name, const H5L_info_t *info, void *
     char at[200];
     snprintf(at, sizeof at, "/metrics/%s", name);
     m->kind = FZ_ZF_SCALAR;
-    if (H5Dread(ds, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, &m->value) < 0)
+    /* a dataset never written reads as its fill value (0): fragzone writes every scalar */
+    if (H5Dget_storage_size(ds) == 0)
+      damaged(lc->dmg, "%s holds no data (never written)%s", at, "");
+    else if (H5Dread(ds, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, &m->value) < 0)
       damaged(lc->dmg, "%s cannot be read%s", at, "");
     m->has_se = strict_double(ds, at, "se", &m->se, lc->dmg);
     m->has_beyond = strict_double(ds, at, "beyond_grid", &bg, lc->dmg);
@@ -579,6 +582,8 @@ fz_status fz_zonefile_read(const char *path, fz_zonefile *zf, fz_error *err) {
     fz_zonefile_free(zf);
     return fz_error_set(err, FZ_ENOMEM, "%s: out of memory reading /metrics", path);
   }
+  if (zf->n_metrics == 0 && !zf->metrics_incomplete)
+    damaged(&dmg, "%s holds no metric%s", "/metrics", "");
   /* a listing that stopped part way is reported as such (cmd_report.c), whatever it left */
   if (dmg.what[0] && !zf->metrics_incomplete) {
     fz_zonefile_free(zf);

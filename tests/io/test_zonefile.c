@@ -156,6 +156,28 @@ Test(zonefile, a_root_attribute_of_24_numbers_is_refused_not_read_over_its_neigh
   read_refused(tmp("zone.h5"), "/ attribute samples is not one number");
 }
 
+Test(zonefile, a_metric_never_written_is_refused_not_read_as_0) {
+  /* a dataset whose storage was never allocated reads as its fill value, 0 */
+  hid_t f = open_rw();
+  hid_t g = H5Gopen2(f, "metrics", H5P_DEFAULT), sp = H5Screate(H5S_SCALAR);
+  cr_assert(H5Ldelete(g, "hfd_m", H5P_DEFAULT) >= 0);
+  hid_t ds = H5Dcreate2(g, "hfd_m", H5T_IEEE_F64LE, sp, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+  cr_assert(ds >= 0);
+  H5Dclose(ds);
+  H5Sclose(sp);
+  H5Gclose(g);
+  H5Fclose(f);
+  read_refused(tmp("zone.h5"), "/metrics/hfd_m holds no data");
+}
+
+Test(zonefile, an_empty_metrics_group_is_refused) {
+  hid_t f = open_rw();
+  cr_assert(H5Ldelete(f, "metrics", H5P_DEFAULT) >= 0);
+  H5Gclose(H5Gcreate2(f, "metrics", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT));
+  H5Fclose(f);
+  read_refused(tmp("zone.h5"), "/metrics holds no metric");
+}
+
 Test(zonefile, a_metric_se_of_24_numbers_is_refused) {
   hid_t f = open_rw();
   attr_of_n_doubles(f, "/metrics/max_range_m", "se", 24);
