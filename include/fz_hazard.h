@@ -635,11 +635,19 @@ typedef struct {
  *  it and the stats so far: the place to checkpoint (save the zone's state, the stats
  *  and the position). Non-zero aborts the run (FZ_EIO). */
 typedef int (*fz_farm_block_fn)(void *user, const fz_farm_position *pos, const fz_farm_stats *st);
+/** Called at every round end, from one thread (MPI: on rank 0 only), after fz_farm_round_end
+ *  has set the zone's rounds to rounds_done and taken the stopping decision: the zone then
+ *  holds exactly the complete rounds, so fz_zone_finish gives the metrics as they stand (the
+ *  place to record their convergence). A resumed run calls it again for a round whose end
+ *  was checkpointed before its decision. Non-zero aborts the run (FZ_EIO). */
+typedef int (*fz_farm_round_fn)(void *user, long rounds_done, fz_zone *zone,
+                                const fz_farm_stats *st);
 
 typedef struct {
   fz_farm_record_fn record;     /**< per flight, may be NULL */
   fz_farm_progress_fn progress; /**< per block, may be NULL */
   fz_farm_block_fn block;       /**< per block, after progress; may be NULL */
+  fz_farm_round_fn round;       /**< per round end; may be NULL */
   void *user;
 } fz_farm_hooks;
 

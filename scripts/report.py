@@ -424,6 +424,60 @@ def profiles_figure(z):
     return svg(fig)
 
 
+# the headline metrics whose convergence is drawn, each in its criterion's colour where it has one
+CONV = [("hfd_m", OI["vermillion"], "o"), ("hfd_target_m", OI["orange"], "s"),
+        ("hfd_ground_m", OI["green"], "^"), ("lethal_radius_m", OI["blue"], "o"),
+        ("lethal_area_m2", OI["sky"], "D"), ("range_q99_m", OI["purple"], "s"),
+        ("range_q999_m", OI["black"], "^")]
+
+
+def convergence_figure(conv):
+    """Each headline metric after every round (/convergence, as `fragzone report --json` reads
+    it), with its +- 1 standard error; a round whose value is a bound (no se) has no bar and
+    an open marker."""
+    rounds = np.array([r["round"] for r in conv], dtype=float)
+    flights = [r["flights"] for r in conv]
+    fig, axes = plt.subplots(2, 4, figsize=(10.0, 4.8), sharex=True)
+    for ax, (name, colour, marker) in zip(axes.flat, CONV):
+        y = np.array([np.nan if r.get(name) is None else r[name] for r in conv], dtype=float)
+        se = np.array([np.nan if r.get(name + "_se") is None else r[name + "_se"] for r in conv],
+                      dtype=float)
+        bound = np.array([r.get(name + "_bound", 0) or 0 for r in conv]) != 0
+        ax.errorbar(rounds, y, yerr=np.where(np.isfinite(se), se, 0.0), fmt=marker + "-", ms=4,
+                    lw=0.8, color=colour, ecolor=colour, elinewidth=0.8, capsize=2)
+        if bound.any():
+            ax.plot(rounds[bound], y[bound], marker, ms=6, mfc="white", mec=colour,
+                    label="a bound (grid or ring edge)")
+            ax.legend(loc="best")
+        ax.set_title(name + (" [m²]" if name.endswith("_m2") else " [m]"))
+        ax.grid(alpha=0.3)
+    for ax in list(axes[1]) + [axes[0][3]]:  # the one above the legend panel too
+        ax.set_xlabel("rounds done")
+        ax.tick_params(labelbottom=True)
+    last = axes.flat[-1]
+    last.axis("off")
+    last.text(0.0, 0.5, f"{len(conv)} round(s), {flights[-1]:.0f} flights\n"
+              f"({flights[0]:.0f} a round)\nbars: ± 1 standard error\n(jackknife, "
+              "docs/model.md sec. 8.10)", va="center", fontsize=8)
+    axes.flat[0].xaxis.get_major_locator().set_params(integer=True)
+    fig.tight_layout()
+    return svg(fig)
+
+
+def convergence_rows(conv):
+    rows = []
+    for r in conv:
+        row = [f"{r['round']:.0f}", f"{r['flights']:.0f}"]
+        for name, _, _ in CONV:
+            v, e, b = r.get(name), r.get(name + "_se"), r.get(name + "_bound", 0)
+            # a bound (1: the grid's edge, 2: a ring's edge) has no se (src/io/convergence.h)
+            row.append(("NaN" if v is None else g6(v))
+                       + ("" if e is None else f" ± {e:.3g}")
+                       + {1: " (grid's edge)", 2: " (ring edge)"}.get(b, ""))
+        rows.append(row)
+    return rows
+
+
 def energy_figure(z):
     fig, ax = plt.subplots(figsize=(6.6, 4.0))
     fr = z["fragments"]
@@ -755,8 +809,19 @@ def build_html(z, printed, comp):
     rounds = float(a.get("rounds", 1))
     out.append(f'<p class="small">Convergence: {rounds:.0f} round(s); relative error of hfd_m '
                f'{float(a.get("hfd_rel_stderr", math.nan)):.4g}, target '
-               f'{float(a.get("target_stderr", 0)):g} ({"reached" if int(a.get("converged", 0)) else "not set or not reached"}). '
-               "The file keeps no per-round history, so no convergence curve is drawn.</p>")
+               f'{float(a.get("target_stderr", 0)):g} ({"reached" if int(a.get("converged", 0)) else "not set or not reached"}).</p>')
+    conv = printed.get("convergence", [])
+    if conv:
+        out.append("<h3>Convergence over rounds</h3>")
+        out.append("<p>The headline metrics as they stood after every round (/convergence; the "
+                   "last round is the metrics table above), ± 1 standard error.</p>")
+        out.append(f'<section class="fig">{convergence_figure(conv)}</section>')
+        out.append(table(["round", "flights"] + [n for n, _, _ in CONV], convergence_rows(conv),
+                         "convergence"))
+    else:
+        out.append('<p class="small">The file has no /convergence (written before fragzone '
+                   "recorded the metrics after every round), so no convergence curve is "
+                   "drawn.</p>")
     near = near_half(z)
     out.append("<h3>Danger-zone map, close in: the lethal radius</h3>")
     out.append(f'<section class="fig">{map_figure(z, close_half(z), "close in: P(hit) = " + format(z["p_l"], "g") + " and its worst sector")}</section>')

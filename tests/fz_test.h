@@ -373,13 +373,14 @@ static inline herr_t fzt_h5cmp_one(hid_t obj, const char *name, const H5O_info_t
   return 0;
 }
 
-/* Every dataset under /grids, /profiles, /metrics, /segments and /fragments of zone file a
- * equals b's bit for bit (criterion expectations name the first that differs); returns the
+/* Every dataset under /grids, /profiles, /metrics, /segments, /fragments and /convergence of zone
+ * file a equals b's bit for bit (criterion expectations name the first that differs); returns the
  * number of datasets compared. */
 static inline int fzt_expect_same_h5(const char *a, const char *b) {
   hid_t fa = H5Fopen(a, H5F_ACC_RDONLY, H5P_DEFAULT), fb = H5Fopen(b, H5F_ACC_RDONLY, H5P_DEFAULT);
   cr_assert(fa >= 0 && fb >= 0, "cannot open %s or %s", a, b);
-  static const char *const groups[] = {"grids", "profiles", "metrics", "segments", "fragments"};
+  static const char *const groups[] = {"grids",    "profiles",  "metrics",
+                                       "segments", "fragments", "convergence"};
   int n = 0;
   for (size_t i = 0; i < sizeof groups / sizeof groups[0]; i++) {
     if (H5Lexists(fa, groups[i], H5P_DEFAULT) <= 0)

@@ -1,7 +1,7 @@
 #!/bin/sh
 # test_mpi.sh -- the MPI build against the serial one: the same scenario and seed
 # with 2 ranks (bin/fragzone-mpi under mpirun) and with 1 process (bin/fragzone) must give
-# identical /grids, /profiles, /metrics and /fragments (h5diff, exact), for a plain run, a
+# identical /grids, /profiles, /metrics, /convergence and /fragments (h5diff, exact), for a plain run, a
 # run of several rounds, and a 2-rank run resumed from a killed 2-rank run's partial file.
 # Run by .ci/run after `make MPI=1`; needs openmpi-bin and hdf5-tools.
 set -eu
@@ -15,7 +15,7 @@ trap 'rm -rf "$out"' EXIT
 set -- configs/demo.cfg --samples 40 --set simulation.block=8 --fragments
 fail=0
 same() { # same A B: every compared group identical
-  for g in /grids /profiles /metrics /fragments; do
+  for g in /grids /profiles /metrics /convergence /fragments; do
     if ! h5diff -q "$1" "$2" "$g" "$g"; then
       echo "test_mpi: $g differs between $1 and $2" >&2
       h5diff -r "$1" "$2" "$g" "$g" | head -20 >&2 || true

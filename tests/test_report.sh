@@ -8,7 +8,9 @@
 #   5. the PDF has the expected number of pages (pdfinfo);
 #   6. pdftoppm renders its first page to an image that is not blank;
 #   7. --compare tabulates a second file's metrics beside, with their ratio;
-#   8. a site's coordinates, and the axis from its true bearing, are in the report.
+#   8. a site's coordinates, and the axis from its true bearing, are in the report;
+#   9. a run of --rounds 3 has its convergence figure and a table of 3 rows, the last one the
+#      file's /metrics/hfd_m.
 # Needs weasyprint and poppler-utils (sh scripts/install-deps.sh): without them the test FAILS,
 # saying how to install them; nothing is skipped.
 # Usage: FZ_PROG=bin/fragzone FZ_ROOT=. sh tests/test_report.sh
@@ -138,12 +140,12 @@ else:
 sys.exit(bad)
 EOF
 
-# 5. pages: the demo's report is 8 A4 pages (summary, warnings, scenario and segments; the
-# munition, criteria, metrics; the close-in map; the near map; far-tail map and profiles; energy
+# 5. pages: the demo's report is 9 A4 pages (summary, warnings, scenario and segments; the
+# munition, criteria, metrics; the convergence over rounds (one round); the close-in map; the near map; far-tail map and profiles; energy
 # and mass; model and provenance; the resolved configuration); a change of layout changes this
 # number on purpose, and a figure or table lost or doubled changes it by accident
 pages=$(pdfinfo "$T/r.pdf" 2>/dev/null | awk '/^Pages:/ {print $2}')
-if [ "$pages" = 8 ]; then ok "the PDF has 8 pages"; else bad "the PDF has 8 pages (it has '$pages')"; fi
+if [ "$pages" = 9 ]; then ok "the PDF has 9 pages"; else bad "the PDF has 9 pages (it has '$pages')"; fi
 
 # 6. page 1 rendered (grey, 50 dpi) is not blank: more than 1 % of its pixels darker than light
 # grey (200 of 255). The demo's page 1 of tables and text has 6.4 % (measured); a blank page
@@ -201,5 +203,32 @@ EOF
 else
   cat "$T/site.err"
   bad "a site's coordinates and the axis from its true bearing are in the report"
+fi
+# 9. convergence: --rounds 3 gives the figure and a table of one row a round (round 1, 2, 3),
+# the last row's hfd_m printed as the metrics table prints /metrics/hfd_m (%.6g)
+if "$PROG" hazard "$ROOT/configs/demo.cfg" --samples 40 --rounds 3 -o "$T/r3.h5" \
+  2>"$T/r3.err" &&
+  $PY "$ROOT/scripts/report.py" "$T/r3.h5" --html "$T/r3.html" --fragzone "$PROG" \
+    >/dev/null 2>>"$T/r3.err" &&
+  $PY - "$T/r3.h5" "$T/r3.html" <<'EOF' 2>>"$T/r3.err"; then
+import re, sys
+import h5py
+with h5py.File(sys.argv[1], "r") as f:
+    hfd = float(f["metrics/hfd_m"][()])
+html = open(sys.argv[2], encoding="utf-8").read()
+if "<h3>Convergence over rounds</h3>" not in html or "no convergence curve" in html:
+    sys.exit("no convergence section")
+m = re.search(r'<table class="convergence">.*?<tbody>(.*?)</tbody>', html, re.S)
+rows = re.findall(r"<tr>(.*?)</tr>", m.group(1), re.S) if m else []
+cells = [re.findall(r"<td>(.*?)</td>", r) for r in rows]
+if [c[0] for c in cells] != ["1", "2", "3"]:
+    sys.exit(f"convergence rows {[c[0] for c in cells]}, expected rounds 1, 2, 3")
+if not cells[-1][2].startswith(f"{hfd:.6g} ±"):
+    sys.exit(f"last row's hfd_m {cells[-1][2]!r}, /metrics/hfd_m {hfd:.6g}")
+EOF
+  ok "a run of 3 rounds has a convergence figure and a table of 3 rows"
+else
+  cat "$T/r3.err"
+  bad "a run of 3 rounds has a convergence figure and a table of 3 rows"
 fi
 exit $fail

@@ -15,6 +15,7 @@
 #include "build_hazard.h"
 #include "cli.h"
 #include "config.h"
+#include "convergence.h"
 #include "fz_hazard.h"
 #include "h5stream.h"
 #include "mpi_farm.h"
@@ -246,21 +247,25 @@ typedef struct {
   double last_print;
   fz_h5s_file *h5;
   fz_zone *zone;
-  unsigned char *state; /* zone state + fz_farm_stats */
+  unsigned char *state; /* zone state + fz_farm_stats + the convergence history */
   size_t zone_bytes, state_bytes;
+  fz_conv conv; /* the metrics after every round so far (convergence.h) */
   long long sessions;
   double last_ckpt, ckpt_cost; /* wall clock of the last checkpoint, and its cost [s] */
   long checkpoints;
-  int behind;  /* the last block's checkpoint was skipped (at behind_pos, behind_fs) */
+  int behind;  /* the last block's checkpoint was skipped (at behind_pos, behind_fs, with
+                  behind_rows rows of the history) */
   int stopped; /* on_block stopped the run after a signal (interrupted) */
   fz_farm_position behind_pos;
   fz_farm_stats behind_fs;
+  long behind_rows;
   fz_error err; /* what a hook failed with */
   fz_status st;
 } run_ctx;
 
 static void run_ctx_free(run_ctx *r) {
   fz_frag_rows_free(&r->rows);
+  fz_conv_free(&r->conv);
   free(r->state);
   r->state = NULL;
 }
@@ -291,11 +296,13 @@ static int on_record(void *user, const fz_farm_flight *f) {
  * stats and the position, so a kill loses at most the block in flight. Only when writing a
  * checkpoint takes more than 0.1 s (a huge grid) are they spaced out, to at most a
  * twentieth of the run's time. */
-/* A checkpoint of the zone, the stats and the position pos; 1 (r->st, r->err set) on failure. */
-static int checkpoint(run_ctx *r, const fz_farm_position *pos, const fz_farm_stats *fs) {
+/* A checkpoint of the zone, the stats, the first rows of the history (those of the rounds
+ * decided when the zone was so) and the position pos; 1 (r->st, r->err set) on failure. */
+static int checkpoint(run_ctx *r, const fz_farm_position *pos, const fz_farm_stats *fs, long rows) {
   const double t0 = omp_get_wtime();
   fz_zone_state_save(r->zone, r->state);
   memcpy(r->state + r->zone_bytes, fs, sizeof *fs);
+  fz_conv_state_save(&r->conv, rows, r->state + r->zone_bytes + sizeof *fs);
   fz_h5s_meta m = {.round = pos->round, .next = pos->next, .sessions = r->sessions};
   if ((r->st = fz_h5s_checkpoint(r->h5, r->state, &m, &r->err)) != FZ_OK)
     return 1;
@@ -327,7 +334,7 @@ static int on_block(void *user, const fz_farm_position *pos, const fz_farm_stats
     r->rows.n = 0;
   }
   if (interrupted) { /* a checkpoint of this block, then stop */
-    if (checkpoint(r, pos, fs) != 0)
+    if (checkpoint(r, pos, fs, r->conv.n) != 0)
       return 1;
     r->stopped = 1;
     return 1;
@@ -337,9 +344,21 @@ static int on_block(void *user, const fz_farm_position *pos, const fz_farm_stats
     r->behind = 1; /* written at the end if no later block's is: see final_checkpoint */
     r->behind_pos = *pos;
     r->behind_fs = *fs;
+    r->behind_rows = r->conv.n;
     return 0;
   }
-  return checkpoint(r, pos, fs);
+  return checkpoint(r, pos, fs, r->conv.n);
+}
+
+/* At every round end (rank 0): the metrics as they stand into the history. */
+static int on_round(void *user, long rounds_done, fz_zone *zone, const fz_farm_stats *fs) {
+  run_ctx *r = user;
+  (void)fs;
+  fz_zone_output out;
+  if ((r->st = fz_zone_finish(zone, &out, &r->err)) != FZ_OK ||
+      (r->st = fz_conv_set(&r->conv, rounds_done, &out.metrics, &r->err)) != FZ_OK)
+    return 1;
+  return 0;
 }
 
 /* The checkpoint of the run's end when the last block's was skipped: a run killed while its
@@ -347,7 +366,7 @@ static int on_block(void *user, const fz_farm_position *pos, const fz_farm_stats
 static fz_status final_checkpoint(run_ctx *r, fz_error *err) {
   if (!r->h5 || !r->behind)
     return FZ_OK;
-  if (checkpoint(r, &r->behind_pos, &r->behind_fs) != 0) {
+  if (checkpoint(r, &r->behind_pos, &r->behind_fs, r->behind_rows) != 0) {
     *err = r->err;
     return r->st;
   }
@@ -472,7 +491,9 @@ static fz_status open_output(const hazard_args *a, const fz_config *cfg, const c
                        r->state, &m, &found, err);
     if (st == FZ_OK && found) {
       fz_error lerr;
-      if (fz_zone_state_load(r->zone, r->state, r->zone_bytes, &lerr) != FZ_OK) {
+      const unsigned char *conv = r->state + r->zone_bytes + sizeof *fs;
+      if (fz_zone_state_load(r->zone, r->state, r->zone_bytes, &lerr) != FZ_OK ||
+          fz_conv_state_load(&r->conv, conv, &lerr) != FZ_OK) {
         fz_h5s_close(h5);
         st = fz_error_set(err, FZ_EINPUT, "--resume: %s: %s", h5->partial, lerr.msg);
       } else {
@@ -605,8 +626,10 @@ int fz_cmd_hazard(int argc, char **argv, const char *command_line) {
     rctx.rank = rank;
     rctx.zone = zone;
     rctx.zone_bytes = fz_zone_state_size(zone);
-    rctx.state_bytes = rctx.zone_bytes + sizeof(fz_farm_stats);
-    st = run_ctx_alloc(&rctx, fz_farm_block_size(farm), &err);
+    st = fz_conv_alloc(&rctx.conv, fz_farm_max_rounds(farm), &err);
+    rctx.state_bytes = rctx.zone_bytes + sizeof(fz_farm_stats) + fz_conv_state_size(&rctx.conv);
+    if (st == FZ_OK)
+      st = run_ctx_alloc(&rctx, fz_farm_block_size(farm), &err);
   }
   fz_outlock lock = {.path = ""}; /* one run at a time on the output, whatever HDF5 does */
   if (st == FZ_OK && rank == 0)
@@ -626,8 +649,11 @@ int fz_cmd_hazard(int argc, char **argv, const char *command_line) {
     goto done;
   }
   fs.ranks = ranks;
-  fz_farm_hooks hooks = {
-      .record = on_record, .progress = on_progress, .block = on_block, .user = &rctx};
+  fz_farm_hooks hooks = {.record = on_record,
+                         .progress = on_progress,
+                         .block = on_block,
+                         .round = on_round,
+                         .user = &rctx};
   struct sigaction sa, old_int, old_term;
   memset(&sa, 0, sizeof sa);
   sa.sa_handler = on_interrupt;
@@ -689,6 +715,7 @@ int fz_cmd_hazard(int argc, char **argv, const char *command_line) {
         (st = fz_h5s_finish(h5, &err)) == FZ_OK &&
         (st = fz_zonefile_write(h5->file, sc, smp, &zout, &fs, command_line, rctx.sessions,
                                 &err)) == FZ_OK &&
+        (st = fz_conv_write(h5->file, &rctx.conv, &err)) == FZ_OK &&
         (st = write_provenance(h5->file, cfg, &input_w, &err)) == FZ_OK &&
         (st = fz_h5s_commit(h5, &err)) == FZ_OK) {
       h5_open = 0;

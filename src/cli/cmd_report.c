@@ -21,7 +21,9 @@ static const char report_help[] = "usage: fragzone report ZONE.h5 [--json]\n"
                                   "resolved configuration in JSON) and its warnings "
                                   "(implausible inputs, a distance\n"
                                   "or range beyond the grid, failed flights, a relative "
-                                  "standard error above 10 %).\n"
+                                  "standard error above 10 %),\n"
+                                  "and the metrics after every round (/convergence; JSON "
+                                  "key convergence).\n"
                                   "Exit status: 0 done, 2 a missing, damaged or non-fragzone "
                                   "file.\n";
 
@@ -177,13 +179,74 @@ static void print_provenance(const fz_zonefile *zf, FILE *out) {
     fprintf(out, "  %-24s %.0f\n", "cores", zf->cores);
 }
 
+/* /convergence as JSON: one object a round, {"round": r, "flights": n, "hfd_m": v,
+ * "hfd_m_se": s, "hfd_m_bound": b, ...} (the dataset names; null for NaN); [] for a file
+ * without it. */
+static json_t *convergence_json(const fz_zf_conv *c) {
+  json_t *a = json_array();
+  for (size_t i = 0; a && i < c->rows; i++) {
+    json_t *row = json_object();
+    int r = fz_json_set(row, "round", fz_json_number(c->round[i])) != 0 ||
+            fz_json_set(row, "flights", fz_json_number(c->flights[i])) != 0;
+    for (int k = 0; !r && k < FZ_CONV_METRICS; k++) {
+      char name[64];
+      snprintf(name, sizeof name, "%s_se", fz_conv_metrics[k].name);
+      r = fz_json_set(row, fz_conv_metrics[k].name, fz_json_number(c->value[k][i])) != 0 ||
+          fz_json_set(row, name, fz_json_number(c->se[k][i])) != 0;
+      snprintf(name, sizeof name, "%s_bound", fz_conv_metrics[k].name);
+      r = r || fz_json_set(row, name, fz_json_number(c->bound[k][i])) != 0;
+    }
+    if (r || json_array_append_new(a, row) != 0) {
+      json_decref(a);
+      a = NULL;
+    }
+  }
+  return a;
+}
+
+/* /convergence as text: the headline metrics, value +- se, after every round. */
+static void print_convergence(const fz_zf_conv *c, FILE *out) {
+  static const char *const shown[] = {"hfd_m",           "hfd_target_m",   "hfd_ground_m",
+                                      "lethal_radius_m", "lethal_area_m2", "range_q99_m",
+                                      "range_q999_m"};
+  enum { NSHOWN = sizeof shown / sizeof shown[0] };
+  int col[NSHOWN] = {0};
+  for (int j = 0; j < NSHOWN; j++)
+    for (int k = 0; k < FZ_CONV_METRICS; k++)
+      if (strcmp(fz_conv_metrics[k].name, shown[j]) == 0)
+        col[j] = k;
+  fprintf(out,
+          "  convergence (value +- se after each round; (grid), (ring): a bound at the grid's or "
+          "a ring's edge)\n  %5s %10s",
+          "round", "flights");
+  for (int j = 0; j < NSHOWN; j++)
+    fprintf(out, " %21s", shown[j]);
+  fputc('\n', out);
+  for (size_t i = 0; i < c->rows; i++) {
+    fprintf(out, "  %5.0f %10.0f", c->round[i], c->flights[i]);
+    for (int j = 0; j < NSHOWN; j++) {
+      const double se = c->se[col[j]][i];
+      const double b = c->bound[col[j]][i];
+      if (b != FZ_CONV_ESTIMATE) /* a bound: no se (fz_metric) */
+        fprintf(out, " %10.4g    %-7s", c->value[col[j]][i],
+                b == FZ_CONV_BEYOND_GRID ? "(grid)" : "(ring)");
+      else if (isfinite(se))
+        fprintf(out, " %10.4g +- %-7.2g", c->value[col[j]][i], se);
+      else
+        fprintf(out, " %10.4g    %-7s", c->value[col[j]][i], "");
+    }
+    fputc('\n', out);
+  }
+}
+
 /* The report's JSON layout, for grep as much as for parsers: the run's attributes on the
  * first line, then "metrics" one dataset a line, then "failures". */
 static fz_status write_report_json(const char *path, const fz_zonefile *zf, FILE *out,
                                    fz_error *err) {
   json_t *head, *metrics, *failures, *warnings = warnings_json(zf);
+  json_t *conv = convergence_json(&zf->conv);
   fz_status st = FZ_OK;
-  if (report_json(path, zf, &head, &metrics, &failures) != 0 || !warnings) {
+  if (report_json(path, zf, &head, &metrics, &failures) != 0 || !warnings || !conv) {
     st = fz_error_set(err, FZ_ENOMEM, "%s: out of memory", path);
   } else {
     const char *key;
@@ -199,13 +262,16 @@ static fz_status write_report_json(const char *path, const fz_zonefile *zf, FILE
     if (r != 0 || fputs(",\n  ", out) < 0 || fz_json_write_member(out, "metrics", NULL) != 0 ||
         fz_json_write_lines(out, metrics, "    ", "  ") != 0 || fputs(",\n  ", out) < 0 ||
         fz_json_write_member(out, "failures", failures) != 0 || fputs(",\n  ", out) < 0 ||
-        fz_json_write_member(out, "warnings", warnings) != 0 || fputs("\n}\n", out) < 0)
+        fz_json_write_member(out, "warnings", warnings) != 0 || fputs(",\n  ", out) < 0 ||
+        fz_json_write_member(out, "convergence", NULL) != 0 ||
+        fz_json_write_lines(out, conv, "    ", "  ") != 0 || fputs("\n}\n", out) < 0)
       st = fz_error_set(err, FZ_EIO, "error writing the report of %s", path);
   }
   json_decref(head);
   json_decref(metrics);
   json_decref(failures);
   json_decref(warnings);
+  json_decref(conv);
   return st;
 }
 
@@ -254,6 +320,8 @@ fz_status fz_report_print(const char *path, int json, FILE *out, fz_error *err) 
       fprintf(out, "%s%s %d", i ? ", " : ": ", zf.failure_reasons[i] ? zf.failure_reasons[i] : "?",
               zf.failure_counts[i]);
     fputc('\n', out);
+    if (zf.conv.rows > 0)
+      print_convergence(&zf.conv, out);
     fz_warnings w = {0};
     fz_zonefile_warnings(&zf, 1, &w);
     fz_warnings_print(&w, "  ", out);
@@ -266,6 +334,11 @@ fz_status fz_report_print(const char *path, int json, FILE *out, fz_error *err) 
                       "%s: /metrics is damaged: listing it failed after %zu datasets (the report "
                       "above is incomplete)",
                       path, zf.n_metrics);
+  if (st == FZ_OK && zf.conv.damaged)
+    st = fz_error_set(err, FZ_EINPUT,
+                      "%s: /convergence is damaged: a dataset of it is missing or not a 1-D list "
+                      "of numbers of one row a round (the report above leaves it out)",
+                      path);
   fz_zonefile_free(&zf);
   return st;
 }

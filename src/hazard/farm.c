@@ -588,7 +588,10 @@ fz_status fz_farm_drive(fz_farm *f, fz_zone *zone, const fz_farm_position *from,
   const long planned = f->total * f->max_rounds;
   for (;;) {
     if (pos.next >= f->total) { /* a complete round: decide */
-      if (fz_farm_round_end(f, zone, pos.round + 1, stats))
+      const int stop = fz_farm_round_end(f, zone, pos.round + 1, stats);
+      if (h->round && h->round(h->user, pos.round + 1, zone, stats))
+        return fz_error_set(err, FZ_EIO, "farm: stopped by the round callback");
+      if (stop)
         break;
       pos.round++;
       pos.next = 0;

@@ -163,7 +163,12 @@ fz_status fz_mpi_drive(fz_farm *f, fz_zone *zone, const fz_farm_position *from,
     long long go[3] = {1, pos.round, pos.next};
     if (rank == 0) {
       if (pos.next >= fz_farm_round_fragments(f)) {
-        if (fz_farm_round_end(f, zone, pos.round + 1, stats)) {
+        const int stop = fz_farm_round_end(f, zone, pos.round + 1, stats);
+        if (h->round && h->round(h->user, pos.round + 1, zone, stats)) {
+          /* the others stop with rank 0, which returns the error */
+          st = fz_error_set(err, FZ_EIO, "farm: stopped by the round callback");
+          go[0] = 0;
+        } else if (stop) {
           go[0] = 0;
         } else {
           pos.round++;

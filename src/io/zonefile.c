@@ -17,6 +17,7 @@
 #include <hdf5_hl.h>
 #include <math.h>
 #include <stdint.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include <sys/stat.h>
@@ -25,6 +26,7 @@
 #define ZF_MAX_LIST 65536u        /* elements of a 1-D /metrics list */
 #define ZF_MAX_METRICS 4096u      /* datasets listed from /metrics */
 #define ZF_MAX_STRING (16u << 20) /* bytes of a string attribute (the config text) */
+#define ZF_MAX_ROUNDS 1000000u    /* rows of /convergence: simulation.rounds is at most 1e6 */
 
 void fz_zonefile_distrust(void) {
   H5Eset_auto2(H5E_DEFAULT, NULL, NULL);
@@ -473,6 +475,100 @@ static int metric_order(const void *a, const void *b) {
   return strcmp(((const fz_zf_metric *)a)->name, ((const fz_zf_metric *)b)->name);
 }
 
+/* Group name under loc when it is a hard link to a group, else H5I_INVALID_HID. */
+static hid_t open_group(hid_t loc, const char *name) {
+  H5L_info_t li;
+  H5O_info_t oi;
+  if (H5Lexists(loc, name, H5P_DEFAULT) <= 0 || H5Lget_info(loc, name, &li, H5P_DEFAULT) < 0 ||
+      li.type != H5L_TYPE_HARD ||
+      H5Oget_info_by_name2(loc, name, &oi, H5O_INFO_BASIC, H5P_DEFAULT) < 0 ||
+      oi.type != H5O_TYPE_GROUP)
+    return H5I_INVALID_HID;
+  return H5Gopen2(loc, name, H5P_DEFAULT);
+}
+
+/* A dataset's handles, its type's and its space's, each closed when open. */
+static void close_dataset(hid_t ds, hid_t t, hid_t sp) {
+  if (sp >= 0)
+    H5Sclose(sp);
+  if (t >= 0)
+    H5Tclose(t);
+  if (ds >= 0)
+    H5Dclose(ds);
+}
+
+static void conv_free(fz_zf_conv *c) {
+  free(c->round);
+  free(c->flights);
+  for (int k = 0; k < FZ_CONV_METRICS; k++) {
+    free(c->value[k]);
+    free(c->se[k]);
+    free(c->bound[k]);
+  }
+  const int damaged = c->damaged;
+  memset(c, 0, sizeof *c);
+  c->damaged = damaged;
+}
+
+/* Column name of /convergence (g) as *n numbers (*n = 0: the first column, whose length sets
+ * the others'; 1 to ZF_MAX_ROUNDS rows), malloc'd into *out: 1 when read, 0 when missing or
+ * not a 1-D dataset of numbers of that length, -1 out of memory. */
+static int conv_column(hid_t g, const char *name, size_t *n, double **out) {
+  hid_t ds = fz_zonefile_open_dataset(g, name);
+  hid_t t = ds >= 0 ? H5Dget_type(ds) : H5I_INVALID_HID;
+  hid_t sp = ds >= 0 ? H5Dget_space(ds) : H5I_INVALID_HID;
+  hsize_t got = 0;
+  int ok = fz_zonefile_numeric_type(t) && fz_zonefile_extent(sp, 1, ZF_MAX_ROUNDS, &got) &&
+           got > 0 && (*n == 0 || got == *n);
+  if (ok) {
+    *out = malloc((size_t)got * sizeof **out);
+    ok = !*out ? -1 : H5Dread(ds, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, *out) >= 0;
+    if (ok == 1)
+      *n = (size_t)got;
+  }
+  close_dataset(ds, t, sp);
+  return ok;
+}
+
+/* /convergence into c: 1 read (or absent: rows 0), 0 damaged (rows 0, damaged 1), -1 out of
+ * memory. Every column must be there with the rows of `round`; the rounds count 1, 2, ... */
+static int read_convergence(hid_t file, fz_zf_conv *c) {
+  memset(c, 0, sizeof *c);
+  if (H5Lexists(file, "convergence", H5P_DEFAULT) <= 0)
+    return 1;
+  hid_t g = open_group(file, "convergence");
+  size_t n = 0;
+  int ok = g >= 0 ? conv_column(g, "round", &n, &c->round) : 0;
+  if (ok == 1)
+    ok = conv_column(g, "flights", &n, &c->flights);
+  for (int k = 0; k < FZ_CONV_METRICS && ok == 1; k++) {
+    char name[64];
+    snprintf(name, sizeof name, "%s_se", fz_conv_metrics[k].name);
+    ok = conv_column(g, fz_conv_metrics[k].name, &n, &c->value[k]);
+    if (ok == 1)
+      ok = conv_column(g, name, &n, &c->se[k]);
+    snprintf(name, sizeof name, "%s_bound", fz_conv_metrics[k].name);
+    if (ok == 1)
+      ok = conv_column(g, name, &n, &c->bound[k]);
+    for (size_t i = 0; ok == 1 && i < n; i++)
+      if (c->bound[k][i] != FZ_CONV_ESTIMATE && c->bound[k][i] != FZ_CONV_BEYOND_GRID &&
+          c->bound[k][i] != FZ_CONV_RING_EDGE)
+        ok = 0;
+  }
+  for (size_t i = 0; ok == 1 && i < n; i++)
+    if (c->round[i] != (double)(i + 1) || !(c->flights[i] >= 0))
+      ok = 0;
+  if (g >= 0)
+    H5Gclose(g);
+  if (ok != 1) {
+    c->damaged = ok == 0;
+    conv_free(c);
+    return ok;
+  }
+  c->rows = n;
+  return 1;
+}
+
 fz_status fz_zonefile_open(const char *path, hid_t *out, fz_error *err) {
   *out = H5I_INVALID_HID;
   fz_zonefile_distrust();
@@ -577,8 +673,9 @@ fz_status fz_zonefile_read(const char *path, fz_zonefile *zf, fz_error *err) {
   H5Gclose(g);
   if (root >= 0)
     H5Gclose(root);
+  const int conv = lc.oom || failures < 0 ? 0 : read_convergence(file, &zf->conv);
   H5Fclose(file);
-  if (lc.oom || failures < 0) {
+  if (lc.oom || failures < 0 || conv < 0) {
     fz_zonefile_free(zf);
     return fz_error_set(err, FZ_ENOMEM, "%s: out of memory reading /metrics", path);
   }
@@ -609,24 +706,13 @@ void fz_zonefile_free(fz_zonefile *zf) {
     free(zf->failure_reasons[i]);
   free(zf->failure_reasons);
   free(zf->failure_counts);
+  conv_free(&zf->conv);
   char *prov[] = {zf->version,      zf->commit,        zf->simd_path,       zf->lib_hdf5,
                   zf->lib_sundials, zf->lib_libconfig, zf->lib_jansson,     zf->machine,
                   zf->created,      zf->command,       zf->config_resolved, zf->input_warnings};
   for (size_t i = 0; i < sizeof prov / sizeof prov[0]; i++)
     free(prov[i]);
   memset(zf, 0, sizeof *zf);
-}
-
-/* Group name under loc when it is a hard link to a group, else H5I_INVALID_HID. */
-static hid_t open_group(hid_t loc, const char *name) {
-  H5L_info_t li;
-  H5O_info_t oi;
-  if (H5Lexists(loc, name, H5P_DEFAULT) <= 0 || H5Lget_info(loc, name, &li, H5P_DEFAULT) < 0 ||
-      li.type != H5L_TYPE_HARD ||
-      H5Oget_info_by_name2(loc, name, &oi, H5O_INFO_BASIC, H5P_DEFAULT) < 0 ||
-      oi.type != H5O_TYPE_GROUP)
-    return H5I_INVALID_HID;
-  return H5Gopen2(loc, name, H5P_DEFAULT);
 }
 
 fz_status fz_zonefile_grid(hid_t file, const char *path, const char *group, const char *name,
@@ -664,12 +750,7 @@ fz_status fz_zonefile_grid(hid_t file, const char *path, const char *group, cons
                         name, i, g->v[i]);
       fz_zf_grid_free(g);
     }
-  if (sp >= 0)
-    H5Sclose(sp);
-  if (t >= 0)
-    H5Tclose(t);
-  if (ds >= 0)
-    H5Dclose(ds);
+  close_dataset(ds, t, sp);
   if (grp >= 0)
     H5Gclose(grp);
   return st;

@@ -13,6 +13,7 @@
 #ifndef FZ_ZONEFILE_H
 #define FZ_ZONEFILE_H
 
+#include "convergence.h"
 #include "fragzone.h"
 
 #include <hdf5.h>
@@ -44,6 +45,16 @@ typedef struct {
   double *numbers; /**< NUMBERS */
 } fz_zf_metric;
 
+/** /convergence read back: the metrics of fz_conv_metrics after every round (rows = 0 when
+ *  the file has none: one written before it was recorded). */
+typedef struct {
+  size_t rows;
+  int damaged; /**< the group is there but a dataset is missing or not as written (rows = 0) */
+  double *round, *flights;
+  double *value[FZ_CONV_METRICS], *se[FZ_CONV_METRICS]; /**< se NaN: none (a bound) */
+  double *bound[FZ_CONV_METRICS]; /**< FZ_CONV_ESTIMATE, _BEYOND_GRID or _RING_EDGE */
+} fz_zf_conv;
+
 /** A zone file's summary: root attributes (NaN, or the value a file written before the
  *  attribute existed implies, when absent), /metrics in name order, and the failures. */
 typedef struct {
@@ -72,6 +83,7 @@ typedef struct {
   size_t n_failures;              /**< failure_reasons with their counts (0 if unreadable) */
   char **failure_reasons;         /**< an element may be NULL */
   int *failure_counts;
+  fz_zf_conv conv; /**< /convergence */
 } fz_zonefile;
 
 /** Read path into zf. FZ_EINPUT for a missing, non-HDF5 or non-fragzone file, FZ_ENOMEM;

@@ -202,6 +202,18 @@ static int nan_allowed(const scan_ctx *c, const char *obj, const char *attr, siz
       return 1;
     return 0;
   }
+  /* The history's se after a round (/convergence, src/io/convergence.h): NaN where the value
+   * was a bound then (<metric>_bound[i] != 0) or has none (max_range_m, exact as above). */
+  if (strncmp(obj, "convergence/", 12) == 0 && ends_with(obj, "_se")) {
+    if (strcmp(obj, "convergence/max_range_m_se") == 0)
+      return 1;
+    char path[600];
+    snprintf(path, sizeof path, "/%.*s_bound", (int)(strlen(obj) - 3), obj);
+    int b[64];
+    hsize_t n = 0;
+    return H5LTget_dataset_info(c->file, path, &n, NULL, NULL) >= 0 && n <= 64 && i < n &&
+           H5LTread_dataset_int(c->file, path, b) >= 0 && b[i] != 0;
+  }
   /* A ring the fragment never reached has no crossing time, height, speed or energy: NaN,
    * not zeros that look like data, with crossed = 0 beside it (the summary's rings of a
    * trajectory, or of each run of a sweep). Allowed only where crossed[i] is 0. */

@@ -356,7 +356,7 @@ Test(json, report_metrics_are_the_zone_file_values_exactly) {
       /* provenance (src/io/provenance.h) */
       "fragzone_version", "fragzone_commit", "simd_path", "lib_hdf5", "lib_sundials",
       "lib_libconfig", "lib_jansson", "machine", "created", "command", "config_resolved",
-      "input_warnings", "metrics", "failures", "warnings"};
+      "input_warnings", "metrics", "failures", "warnings", "convergence"};
   expect_keys(j, keys, sizeof keys / sizeof keys[0], "report");
   cr_expect_str_eq(json_string_value(json_object_get(j, "file")), "r.h5");
   const json_t *m = json_object_get(j, "metrics");

@@ -166,6 +166,52 @@ Test(resume, a_run_killed_after_a_checkpoint_resumes_to_the_uninterrupted_file) 
   H5Fclose(f);
 }
 
+/* A run of 3 rounds (200 flights, 25 blocks a round) killed and resumed: at checkpoint 25, the
+ * end of round 1 before its stopping decision (the resumed session records round 1's row
+ * again), and at checkpoint 40, in round 2 (round 1's row comes from the checkpoint alone).
+ * The resumed run's history equals the uninterrupted run's bit for bit. */
+Test(resume, a_resumed_multi_round_run_has_the_uninterrupted_convergence) {
+  const char *c = cfg("m.cfg", "");
+  const char *ref[] = {"hazard", c, "-o", "mref.h5", "--samples", "100", "--rounds", "3", NULL};
+  char *e = NULL;
+  cr_assert_eq(run(ref, &e, NULL), 0, "%s", e);
+  free(e);
+  static const struct {
+    const char *point;
+    long long seq, next;
+  } kill[] = {{"checkpoint:25", 25, 200}, {"checkpoint:40", 40, 120}};
+  for (size_t k = 0; k < sizeof kill / sizeof kill[0]; k++) {
+    const char *args[] = {"hazard", c, "-o", "mk.h5", "--samples", "100", "--rounds", "3", NULL};
+    remove(tmp("mk.h5"));
+    run_killed_at(kill[k].point, args);
+    long long seq = -1, next = -1;
+    marker(tmp("mk.h5.partial"), &seq, &next);
+    cr_assert(seq == kill[k].seq && next == kill[k].next, "%s: checkpoint %lld at fragment %lld",
+              kill[k].point, seq, next);
+    const char *res[] = {"hazard", c,          "-o", "mk.h5",    "--samples",
+                         "100",    "--rounds", "3",  "--resume", NULL};
+    cr_assert_eq(run(res, &e, NULL), 0, "%s", e);
+    free(e);
+    fzt_expect_same_h5(tmp("mref.h5"), tmp("mk.h5"));
+    hid_t a = H5Fopen(tmp("mref.h5"), H5F_ACC_RDONLY, H5P_DEFAULT);
+    hid_t b = H5Fopen(tmp("mk.h5"), H5F_ACC_RDONLY, H5P_DEFAULT);
+    cr_assert(a >= 0 && b >= 0);
+    double ha[8], hb[8];
+    hsize_t na = 0, nb = 0;
+    cr_assert(H5LTget_dataset_info(a, "/convergence/hfd_m", &na, NULL, NULL) >= 0 && na == 3);
+    cr_assert(H5LTget_dataset_info(b, "/convergence/hfd_m", &nb, NULL, NULL) >= 0);
+    cr_expect_eq(nb, 3, "%s: the resumed history has %llu rows", kill[k].point,
+                 (unsigned long long)nb);
+    cr_assert(H5LTread_dataset_double(a, "/convergence/hfd_m", ha) >= 0 &&
+              H5LTread_dataset_double(b, "/convergence/hfd_m", hb) >= 0);
+    cr_expect(memcmp(ha, hb, 3 * sizeof ha[0]) == 0,
+              "%s: hfd_m after each round %g %g %g, resumed %g %g %g", kill[k].point, ha[0], ha[1],
+              ha[2], hb[0], hb[1], hb[2]);
+    H5Fclose(a);
+    H5Fclose(b);
+  }
+}
+
 Test(resume, a_partial_file_of_another_config_is_refused_with_exit_2) {
   const char *c = cfg("a.cfg", "");
   const char *args[] = {"hazard", c, "-o", "a.h5", NULL};
