@@ -370,24 +370,27 @@ Test(zonefile, a_flipped_byte_in_the_header_of_an_attribute_is_refused_not_decod
 
 Test(zonefile, a_damaged_metrics_listing_is_bad_input_exit_2) {
   /* the link name lethal_area_m2 sits in /metrics' link heap, whose checksum then fails
-   * half way through the listing; /convergence has a link of that name too, so each
-   * occurrence is damaged in turn: every one is refused, one of them as /metrics' */
+   * half way through the listing; /convergence has links that start so too (the metric, its
+   * _se and _bound), so each link name (not the descriptions' "/metrics/lethal_area_m2 as",
+   * "of lethal_area_m2", ": lethal_area_m2", inside object headers whose own damage is
+   * another case) is damaged in turn: every one is refused, one of them as /metrics' */
   size_t n;
   unsigned char *b = slurp(tmp("zone.h5"), &n);
   int metrics = 0, seen = 0;
   for (size_t at = find_in(b, n, "lethal_area_m2"); at + 14 <= n; at++) {
-    if (memcmp(b + at, "lethal_area_m2", 14) != 0)
+    if (memcmp(b + at, "lethal_area_m2", 14) != 0 || b[at - 1] == ' ' || b[at - 1] == '/')
       continue;
     seen++;
     b[at + 2] ^= 0xff;
     write_bytes(tmp("damaged.h5"), b, n);
     b[at + 2] ^= 0xff;
     run_result r = fzt_run(tmpdir, "report", "damaged.h5", NULL);
-    cr_expect(r.status == 2 || r.status == 0, "exit %d: %s", r.status, r.err);
+    cr_expect_eq(r.status, 2, "exit %d: %s", r.status, r.err);
     metrics += r.status == 2 && strstr(r.err, "damaged.h5: /metrics is damaged") != NULL;
     run_free(&r);
   }
   free(b);
+  cr_expect_eq(seen, 4, "%d link names lethal_area_m2... (/metrics 1, /convergence 3)", seen);
   cr_expect_eq(metrics, 1, "%d of %d damaged names refused as /metrics'", metrics, seen);
 }
 
