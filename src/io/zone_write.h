@@ -18,6 +18,8 @@
  *                     for distances, beyond_grid and ring_edge, for a worst-sector
  *                     metric sector (its index in phi_edges); failure_reasons,
  *                     failure_counts
+ *   /convergence      the metrics after every round: round, flights, <metric>, <metric>_se,
+ *                     <metric>_bound (1-D, a row a round; convergence.h)
  *   /site             the map: CRS (crs, crs_wkt), local_to_map and the rest of site.h
  *                     (attributes; only with a site group)
  *   /segments         one row per segment (parallel 1-D datasets)
