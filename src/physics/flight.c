@@ -256,6 +256,10 @@ static double ground_gap(const fz_flight_problem *p, const fz_flight_opts *o, in
   return g;
 }
 
+double fz_flight_gap(const fz_flight *f, const double *y) {
+  return ground_gap(f->p, f->o, f->s->contact_root, y);
+}
+
 /* g = the gap to the ground (ground_gap): ground impact (direction -1), the one root function
  * CVODE locates. The rings are found on the same interpolant by fz_flight_scan_rings (one root
  * function per ring cost more than the rest of the step with 250 rings: CVODE evaluates all of

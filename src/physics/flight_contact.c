@@ -6,6 +6,7 @@
  */
 #include "flight_internal.h"
 
+#include <math.h>
 #include <stdio.h> /* snprintf only: no I/O */
 #include <string.h>
 
@@ -102,6 +103,63 @@ static void to_surface(const double Q[9], const double qQ[4], const double p0[3]
   fz_q_mul(qc, y + IQ, out + IQ);
 }
 
+/* The exit state lifted vertically until its gap is not negative: x, y and the attitude stay,
+ * and with them the surface's height and normal and the body's extent along it, so the gap
+ * grows with z alone (the last ulps by nextafter). An exit on the surface or above it does not
+ * move, as on level ground. */
+static void onto_surface(const fz_flight *f, double *y) {
+  const double gap = fz_flight_gap(f, y);
+  if (!(gap < 0.0))
+    return;
+  double n[3];
+  (void)fz_terrain_height(f->o->terrain, f->o->z_ground, y[IR], y[IR + 1], n);
+  y[IR + 2] -= gap / n[2];
+  for (int k = 0; k < 64 && fz_flight_gap(f, y) < 0.0; k++)
+    y[IR + 2] = nextafter(y[IR + 2], INFINITY);
+}
+
+/* The frame of the surface with upward normal n: surface_frame, or the Earth frame where the
+ * surface is level (there the rotation's axis is undefined). */
+static void frame_of(const double n[3], double Q[9], double qQ[4]) {
+  if (n[0] == 0.0 && n[1] == 0.0) {
+    static const double I[9] = {1, 0, 0, 0, 1, 0, 0, 0, 1};
+    memcpy(Q, I, sizeof I);
+    qQ[0] = 1.0;
+    qQ[1] = qQ[2] = qQ[3] = 0.0;
+    return;
+  }
+  surface_frame(n, Q, qQ);
+}
+
+/* The exit state y of a ricochet that met the ground where its normal was n0 carried onto the
+ * surface where it leaves (docs/model.md sec. 9.1). The contact is resolved on the tangent plane
+ * at its point (contact_on_surface) and the body slides along that plane while it lasts, up to
+ * metres at a grazing incidence. Where the terrain curves up (a concave slope, the foot of a
+ * hill, a cell's edge of a DEM) the surface where it leaves is above that plane, by a fraction
+ * of a millimetre on the hill of docs/gis.md sec. 3.1, and tilted from it by more than the
+ * grazing exit angle. An exit state under the surface, or moving into it, starts CVODE's root
+ * function negative (or at zero and falling), where it never sees the gap fall through zero
+ * (direction -1): the fragment fell under the terrain and on until t_max. The surface is taken
+ * to turn with the body over the slide: the velocity and the attitude are turned from the
+ * entry's surface frame to the exit's (their angles to the surface kept, the body rates are
+ * frame-free), and the body is lifted onto the surface there. Where the normal is the entry's
+ * (level ground, one plane) nothing turns. */
+static void follow_surface(const fz_flight *f, const double n0[3], double *y) {
+  double n1[3];
+  (void)fz_terrain_height(f->o->terrain, f->o->z_ground, y[IR], y[IR + 1], n1);
+  if (!(n1[0] == n0[0] && n1[1] == n0[1] && n1[2] == n0[2])) {
+    double Q0[9], q0[4], Q1[9], q1[4], vs[3], qs[4];
+    frame_of(n0, Q0, q0);
+    frame_of(n1, Q1, q1);
+    fz_m3_mul(Q0, y + IV, vs);
+    fz_m3_tmul(Q1, vs, y + IV);
+    fz_q_mul(q0, y + IQ, qs);
+    const double c1[4] = {q1[0], -q1[1], -q1[2], -q1[3]};
+    fz_q_mul(c1, qs, y + IQ);
+  }
+  onto_surface(f, y);
+}
+
 /* The contact at y on the ground's surface (docs/model.md sec. 9.1). Where it is level (the
  * plane z = z_ground, or a level stretch of terrain) the contact law as it is. On a slope the
  * contact law's plane is the tangent plane at the point below the centre: the state is
@@ -169,6 +227,8 @@ static int ground_contact(fz_flight *f, double *t, double *y, fz_status *st) {
     res->rest = FZ_REST_LIMIT;
     return 1;
   }
+  double n0[3];
+  (void)fz_terrain_height(f->o->terrain, f->o->z_ground, y[IR], y[IR + 1], n0);
   fz_contact c;
   *st = contact_on_surface(f, y, &c);
   if (*st != FZ_OK)
@@ -192,6 +252,7 @@ static int ground_contact(fz_flight *f, double *t, double *y, fz_status *st) {
   bo->duration = c.duration;
   *t += c.duration;
   memcpy(y, c.y, NEQ * sizeof(double));
+  follow_surface(f, n0, y);
   if (reinit_at(f, *t, y) != CV_SUCCESS) {
     *st = fz_error_set(f->err, FZ_ESOLVER, "CVodeReInit failed after a ricochet at t = %.9g s", *t);
     return -1;

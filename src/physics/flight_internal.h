@@ -114,6 +114,10 @@ int fz_flight_emit_samples(fz_flight *f, double tb, int *aborted);
 /* Result fields that follow from the end state (t, y). */
 void fz_flight_finish(fz_flight *f, double t, const double *y);
 
+/* flight.c: the gap between the body and the ground at state y, CVODE's root function of the
+ * ground; negative where the body is in the ground. */
+double fz_flight_gap(const fz_flight *f, const double *y);
+
 /* flight_contact.c: a ground contact at (*t, y) inside fz_fly's loop: the fragment stays (*done
  * = 1) or the integration goes on from the exit state; FZ_OK or the failure. */
 fz_status fz_flight_contact_event(fz_flight *f, double *t, double *y, int *done);

@@ -195,3 +195,54 @@ Test(terrain, a_start_below_the_terrain_is_refused) {
   cr_expect(strstr(err.msg, "below the ground") != NULL, "%s", err.msg);
   rig_done(&r);
 }
+
+/* A concave slope (a valley's side: z = -0.3 x + 0.00075 x^2 on 5 m nodes, level beyond
+ * x = 200 m where the grid ends). A contact is resolved on the tangent plane at its point and
+ * the body slides along that plane while it lasts; downhill on a concave surface the terrain
+ * where it leaves is above that plane and less steep, and an exit state left under the surface
+ * or moving into it is never seen to fall through the root function's zero: the fragment falls
+ * for ever under the ground and the flight ends at t_max (docs/model.md sec. 9.1, "Where the
+ * body leaves"). Spheres of 7.89 g,
+ * 5 and 10 mm in radius, skipping downhill on soil in vacuum, at 0.1-0.3 rad below the horizon
+ * and 150 to 450 m/s: each must come to rest (not at t_max) with its centre less than 1 m
+ * under the terrain. A fragment that penetrates rests at its penetration depth, centimetres
+ * in soil at these speeds (docs/ground-and-criteria.md sec. 1); one that fell through is
+ * kilometres under it by t_max. */
+Test(terrain, fragments_skipping_down_a_concave_slope_come_to_rest_on_it) {
+  enum { NX = 81, NY = 3 };
+  double z[NX * NY];
+  for (int j = 0; j < NY; j++)
+    for (int i = 0; i < NX; i++) {
+      const double x = fmin(5.0 * i, 200.0);
+      z[j * NX + i] = -0.3 * x + 0.00075 * x * x;
+    }
+  const fz_terrain valley = {
+      .kind = FZ_TERRAIN_GRID, .x0 = 0, .y0 = -50, .dx = 5, .dy = 50, .nx = NX, .ny = NY, .z = z};
+  int bad = 0, n = 0;
+  for (double rad = 0.005; rad <= 0.0101; rad += 0.005)
+    for (double speed = 150.0; speed <= 451.0; speed += 50.0)
+      for (double dip = 0.1; dip <= 0.301; dip += 0.05) {
+        rig r;
+        rig_sphere(&r, rad);
+        r.o.rtol = 1e-6; /* the hazard run's tolerances: the failure is not one of accuracy */
+        r.o.atol_r = 1e-4;
+        r.o.atol_v = 1e-4;
+        fz_ground_default(&r.o.ground, FZ_GROUND_SOIL);
+        r.o.terrain = &valley;
+        r.o.t_max = 60.0;
+        const double z0 = rad + 0.01;
+        const fz_state s0 = {
+            {1.0, 0, z0 - 0.3}, {speed * cos(dip), 0, -speed * sin(dip)}, {1, 0, 0, 0}, {0, 0, 0}};
+        const fz_flight_result res = fly(&r, &s0);
+        const double zg = fz_terrain_height(&valley, 0.0, res.final.r[0], res.final.r[1], NULL);
+        n++;
+        if (res.end != FZ_END_GROUND || res.final.r[2] < zg - 1.0) {
+          bad++;
+          cr_log_warn("r %g m, %g m/s, dip %g rad: end %d at t %g s, z %g m over terrain %g m "
+                      "after %d ricochets",
+                      rad, speed, dip, (int)res.end, res.t, res.final.r[2], zg, res.ricochets);
+        }
+        rig_done(&r);
+      }
+  cr_expect_eq(bad, 0, "%d of %d flights ended under the terrain or at t_max", bad, n);
+}
