@@ -47,7 +47,7 @@ static int run_export(char **argv) {
   return FZ_EXIT_RUNTIME;
 }
 
-int main(int argc, char **argv) {
+static int dispatch(int argc, char **argv) {
   if (argc < 2) {
     fputs(usage, stderr);
     return FZ_EXIT_USAGE;
@@ -85,4 +85,18 @@ int main(int argc, char **argv) {
           "'fragzone --help')\n",
           cmd);
   return FZ_EXIT_USAGE;
+}
+
+/* Every command's output to standard output is checked once written: a full disk
+ * (>/dev/full) or a closed stdout (>&-) is a runtime failure with a message, never exit 0
+ * with the output lost. */
+int main(int argc, char **argv) {
+  int rc = dispatch(argc, argv);
+  /* a command that failed has said why already */
+  if ((fflush(stdout) != 0 || ferror(stdout)) && rc == FZ_EXIT_OK) {
+    fprintf(stderr, "fragzone%s%s: writing standard output: %s\n", argc > 1 ? " " : "",
+            argc > 1 ? argv[1] : "", strerror(errno));
+    rc = FZ_EXIT_RUNTIME;
+  }
+  return rc;
 }

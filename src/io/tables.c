@@ -72,9 +72,12 @@ fz_status fz_cd_table_read(const char *path, fz_cd_table *t, fz_error *err) {
       st = fz_error_set(err, FZ_EINPUT, "%s:%d: expected 'mach,cd' (two numbers)", path, lineno);
       break;
     }
-    if (m < 0 || cd <= 0) {
-      st = fz_error_set(err, FZ_EINPUT, "%s:%d: mach = %g, cd = %g: need mach >= 0 and cd > 0",
-                        path, lineno, m, cd);
+    /* bounds of plausibility, not measurements: bluff bodies measure Cd of 0.1 to 2 (Hoerner,
+     * Fluid-Dynamic Drag), and a Cd of 1e300 made CVODE fail at t = 0 without naming the table */
+    if (m < 0 || m > FZ_CD_TABLE_MAX_MACH || cd <= 0 || cd > FZ_CD_TABLE_MAX_CD) {
+      st = fz_error_set(err, FZ_EINPUT,
+                        "%s:%d: mach = %g, cd = %g: need 0 <= mach <= %g and 0 < cd <= %g", path,
+                        lineno, m, cd, FZ_CD_TABLE_MAX_MACH, FZ_CD_TABLE_MAX_CD);
       break;
     }
     if (t->n > 0 && !(m > t->mach[t->n - 1])) {

@@ -13,6 +13,11 @@
  */
 fz_status fz_cd_table_read(const char *path, fz_cd_table *t, fz_error *err);
 
+/** Bounds of a Cd table's rows: plausibility, not physics (fragments fly below Mach 10, bluff
+ *  bodies measure Cd 0.1 to 2); beyond them a row is an input error naming its line. */
+#define FZ_CD_TABLE_MAX_MACH 100.0
+#define FZ_CD_TABLE_MAX_CD 100.0
+
 /** Largest count of a mass-table bin: a numerical bound (real counts are far below it) under
  *  which the zone's weights, their sums and the sums of their squares stay finite. */
 #define FZ_MASS_TABLE_MAX_COUNT 1e12

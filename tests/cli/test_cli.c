@@ -125,6 +125,22 @@ Test(cli, unknown_key_exits_2_naming_file_line_and_key) {
   expect_bad(run("trajectory", "unk.cfg", "-o", "out.h5", "--csv", "out.csv", NULL), needles);
 }
 
+/* Output lost to a full disk on standard output is a runtime failure with a message, not
+ * exit 0 (`report > /dev/full` exited 0 with nothing said). */
+Test(cli, a_full_disk_on_standard_output_exits_1_with_a_message) {
+  const char *args[] = {"--help", NULL};
+  const pid_t pid = fzt_spawn(tmpdir, "/dev/full", tmp("full.err"), 0, args);
+  int ws;
+  cr_assert_eq(waitpid(pid, &ws, 0), pid);
+  cr_expect(WIFEXITED(ws) && WEXITSTATUS(ws) == 1, "status %d", ws);
+  FILE *f = fopen(tmp("full.err"), "r");
+  cr_assert_not_null(f);
+  char msg[512] = "";
+  cr_expect_not_null(fgets(msg, sizeof msg, f));
+  fclose(f);
+  cr_expect(strstr(msg, "writing standard output") != NULL, "%s", msg);
+}
+
 /* A message quotes what it was given: an escape sequence in a key (here one that retitles
  * the terminal and clears it) reaches stderr as '?', not as control characters. */
 Test(cli, an_escape_sequence_in_a_key_is_not_echoed_to_the_terminal) {

@@ -334,6 +334,19 @@ Test(config, cd_table_path_is_relative_to_the_config_file) {
   fz_run_config_free(&rc);
 }
 
+/* A Cd of 1e300 is no drag coefficient (bluff bodies measure 0.1 to 2): it made CVODE fail at
+ * t = 0 without naming the table; now the row is refused by name. */
+Test(config, a_cd_beyond_its_bound_names_the_file_and_line) {
+  write_cfg("huge.csv", "mach,cd\n0.5,1.0\n1.0,1e300\n");
+  const char *p = write_cfg("c.cfg", "fragment = { semi_axes_mm = [10.0, 6.0, 4.0]; };\n"
+                                     "aero = { cd_table = \"huge.csv\"; };\n");
+  fz_run_config rc;
+  fz_error err;
+  cr_assert_eq(fz_run_config_load(p, NULL, 0, &rc, &err), FZ_EINPUT);
+  cr_expect_not_null(strstr(err.msg, "huge.csv:3:"), "%s", err.msg);
+  cr_expect_not_null(strstr(err.msg, "0 < cd <= 100"), "%s", err.msg);
+}
+
 Test(config, bad_cd_table_names_the_file_and_line) {
   write_cfg("bad.csv", "mach,cd\n0.5,1.0\n0.4,1.1\n");
   const char *p = write_cfg("c.cfg", "fragment = { semi_axes_mm = [10.0, 6.0, 4.0]; };\n"
