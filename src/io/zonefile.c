@@ -115,6 +115,15 @@ char *fz_zonefile_attr_string(hid_t file, const char *name) {
   return fz_zonefile_obj_string(file, "/", name);
 }
 
+/* A string from the file as text to print: a control character other than a newline or tab
+ * (an escape sequence in a damaged or hostile file retitles or clears a terminal) becomes '?'. */
+static char *printable(char *s) {
+  for (char *c = s; c && *c; c++)
+    if (((unsigned char)*c < 0x20 && *c != '\n' && *c != '\t') || *c == 0x7f)
+      *c = '?';
+  return s;
+}
+
 char *fz_zonefile_obj_string(hid_t file, const char *obj, const char *name) {
   if (H5Aexists_by_name(file, obj, name, H5P_DEFAULT) <= 0)
     return NULL;
@@ -143,7 +152,7 @@ char *fz_zonefile_obj_string(hid_t file, const char *obj, const char *name) {
   if (t >= 0)
     H5Tclose(t);
   H5Aclose(a);
-  return s;
+  return printable(s);
 }
 
 /* Dataset name under g as one number: 1 when read, 0 when absent or of another shape. */
@@ -268,6 +277,7 @@ static int heap_string(int fd, heap_cache *hc, uint64_t addr, uint32_t idx, uint
         return 0;
       memcpy(*out, hc->c + data, len);
       (*out)[len] = '\0';
+      printable(*out);
       return 1;
     }
     at = data + ((osize + 7) & ~(uint64_t)7);

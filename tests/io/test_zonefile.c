@@ -239,6 +239,19 @@ Test(zonefile, a_fragzone_version_of_several_strings_is_not_a_fragzone_file) {
   fz_zonefile_free(&zf);
 }
 
+/* A string read from a file is text to print: an escape sequence (here one that clears the
+ * terminal) comes back with its control characters as '?', and the rest as written. */
+Test(zonefile, a_control_character_in_a_string_is_read_as_a_question_mark) {
+  hid_t f = open_rw();
+  cr_assert(H5Adelete(f, "ground") >= 0);
+  cr_assert(H5LTset_attribute_string(f, "/", "ground", "\033[2Jsoil") >= 0);
+  H5Fclose(f);
+  fz_zonefile zf;
+  read_ok(&zf);
+  cr_expect_str_eq(zf.ground, "?[2Jsoil");
+  fz_zonefile_free(&zf);
+}
+
 Test(zonefile, a_ground_attribute_of_several_strings_is_refused) {
   hid_t f = open_rw();
   fzt_attr_strings(f, "ground", 40, 16); /* each fits the reader's 32 bytes; 40 of them do not */
