@@ -57,6 +57,11 @@ fz_status fz_error_set(fz_error *err, fz_status code, const char *fmt, ...)
 #endif
     ;
 
+/** Text quoted from a user or a file, made safe to print: each control character other than a
+ *  newline or a tab (an escape sequence retitles or clears a terminal) becomes '?'. Returns s
+ *  (NULL stays NULL). fz_error_set applies it to every message. */
+char *fz_printable(char *s);
+
 /* ------------------------------------------------------------------ */
 /* Atmosphere and wind (docs/model.md sec. 3)                         */
 /* ------------------------------------------------------------------ */

@@ -16,6 +16,7 @@
 #include <fcntl.h>
 #include <hdf5_hl.h>
 #include <math.h>
+#include <stdarg.h>
 #include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -91,21 +92,28 @@ hid_t fz_zonefile_open_dataset(hid_t loc, const char *name) {
   return ds;
 }
 
-int fz_zonefile_attr_double(hid_t obj, const char *name, double *v) {
+/* Attribute name of obj as numbers into v: rank 0 (one number) or rank 1 of exactly n. */
+static int attr_numbers(hid_t obj, const char *name, int rank, size_t n, double *v) {
   if (H5Aexists(obj, name) <= 0)
     return 0;
   hid_t a = H5Aopen(obj, name, H5P_DEFAULT);
   if (a < 0)
     return 0;
   hid_t t = H5Aget_type(a), sp = H5Aget_space(a);
-  double x = NAN;
-  const int ok = fz_zonefile_numeric_type(t) && fz_zonefile_extent(sp, 0, 1, NULL) &&
-                 H5Aread(a, H5T_NATIVE_DOUBLE, &x) >= 0;
+  hsize_t got = 1;
+  const int ok = fz_zonefile_numeric_type(t) && fz_zonefile_extent(sp, rank, n, &got) && got == n &&
+                 H5Aread(a, H5T_NATIVE_DOUBLE, v) >= 0;
   if (sp >= 0)
     H5Sclose(sp);
   if (t >= 0)
     H5Tclose(t);
   H5Aclose(a);
+  return ok;
+}
+
+int fz_zonefile_attr_double(hid_t obj, const char *name, double *v) {
+  double x = NAN;
+  const int ok = attr_numbers(obj, name, 0, 1, &x);
   if (ok)
     *v = x;
   return ok;
@@ -113,15 +121,6 @@ int fz_zonefile_attr_double(hid_t obj, const char *name, double *v) {
 
 char *fz_zonefile_attr_string(hid_t file, const char *name) {
   return fz_zonefile_obj_string(file, "/", name);
-}
-
-/* A string from the file as text to print: a control character other than a newline or tab
- * (an escape sequence in a damaged or hostile file retitles or clears a terminal) becomes '?'. */
-static char *printable(char *s) {
-  for (char *c = s; c && *c; c++)
-    if (((unsigned char)*c < 0x20 && *c != '\n' && *c != '\t') || *c == 0x7f)
-      *c = '?';
-  return s;
 }
 
 char *fz_zonefile_obj_string(hid_t file, const char *obj, const char *name) {
@@ -152,7 +151,17 @@ char *fz_zonefile_obj_string(hid_t file, const char *obj, const char *name) {
   if (t >= 0)
     H5Tclose(t);
   H5Aclose(a);
-  return printable(s);
+  return fz_printable(s); /* text to print: a file may hold escapes */
+}
+
+/* A dataset's handles, its type's and its space's, each closed when open. */
+static void close_dataset(hid_t ds, hid_t t, hid_t sp) {
+  if (sp >= 0)
+    H5Sclose(sp);
+  if (t >= 0)
+    H5Tclose(t);
+  if (ds >= 0)
+    H5Dclose(ds);
 }
 
 /* Dataset name under g as one number: 1 when read, 0 when absent or of another shape. */
@@ -164,11 +173,7 @@ static int dataset_double(hid_t g, const char *name, double *v) {
   double x = NAN;
   const int ok = fz_zonefile_numeric_type(t) && fz_zonefile_extent(sp, 0, 1, NULL) &&
                  H5Dread(ds, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, &x) >= 0;
-  if (sp >= 0)
-    H5Sclose(sp);
-  if (t >= 0)
-    H5Tclose(t);
-  H5Dclose(ds);
+  close_dataset(ds, t, sp);
   if (ok)
     *v = x;
   return ok;
@@ -192,9 +197,14 @@ typedef struct {
   char what[512];
 } zf_damage;
 
-static void damaged(zf_damage *d, const char *fmt, const char *a, const char *b) {
-  if (!d->what[0])
-    snprintf(d->what, sizeof d->what, fmt, a, b);
+static void damaged(zf_damage *d, const char *fmt, ...) __attribute__((format(printf, 2, 3)));
+static void damaged(zf_damage *d, const char *fmt, ...) {
+  if (d->what[0])
+    return;
+  va_list ap;
+  va_start(ap, fmt);
+  vsnprintf(d->what, sizeof d->what, fmt, ap);
+  va_end(ap);
 }
 
 /* Attribute name of obj (at path, for the message) into *v when it is one number: 1; 0 when
@@ -217,7 +227,7 @@ static char *strict_string(hid_t file, const char *name, size_t max, zf_damage *
     return s;
   free(s);
   if (s || H5Aexists_by_name(file, "/", name, H5P_DEFAULT) != 0)
-    damaged(d, "%s attribute %s is not one string", "/", name);
+    damaged(d, "/ attribute %s is not one string", name);
   return NULL;
 }
 
@@ -277,7 +287,7 @@ static int heap_string(int fd, heap_cache *hc, uint64_t addr, uint32_t idx, uint
         return 0;
       memcpy(*out, hc->c + data, len);
       (*out)[len] = '\0';
-      printable(*out);
+      fz_printable(*out);
       return 1;
     }
     at = data + ((osize + 7) & ~(uint64_t)7);
@@ -347,7 +357,7 @@ static herr_t read_one(hid_t g, const char *name, const H5L_info_t *info, void *
   list_ctx *lc = user;
   fz_zonefile *zf = lc->zf;
   if (info->type != H5L_TYPE_HARD) {
-    damaged(lc->dmg, "/metrics/%s is a soft or external link%s", name, "");
+    damaged(lc->dmg, "/metrics/%s is a soft or external link", name);
     return 0;
   }
   if (zf->n_metrics >= ZF_MAX_METRICS) {
@@ -356,7 +366,7 @@ static herr_t read_one(hid_t g, const char *name, const H5L_info_t *info, void *
   }
   hid_t ds = H5Dopen2(g, name, H5P_DEFAULT);
   if (ds < 0) {
-    damaged(lc->dmg, "/metrics/%s cannot be opened as a dataset%s", name, "");
+    damaged(lc->dmg, "/metrics/%s cannot be opened as a dataset", name);
     return 0;
   }
   fz_zf_metric *grown = realloc(zf->metrics, (zf->n_metrics + 1) * sizeof *grown);
@@ -385,9 +395,9 @@ static herr_t read_one(hid_t g, const char *name, const H5L_info_t *info, void *
     m->kind = FZ_ZF_SCALAR;
     /* a dataset never written reads as its fill value (0): fragzone writes every scalar */
     if (H5Dget_storage_size(ds) == 0)
-      damaged(lc->dmg, "%s holds no data (never written)%s", at, "");
+      damaged(lc->dmg, "%s holds no data (never written)", at);
     else if (H5Dread(ds, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, &m->value) < 0)
-      damaged(lc->dmg, "%s cannot be read%s", at, "");
+      damaged(lc->dmg, "%s cannot be read", at);
     m->has_se = strict_double(ds, at, "se", &m->se, lc->dmg);
     m->has_beyond = strict_double(ds, at, "beyond_grid", &bg, lc->dmg);
     m->beyond_grid = m->has_beyond && bg != 0;
@@ -401,7 +411,7 @@ static herr_t read_one(hid_t g, const char *name, const H5L_info_t *info, void *
     const int got = read_strings(ds, space, m->n, &m->strings);
     m->ok = got == 1;
     if (got == 0)
-      damaged(lc->dmg, "/metrics/%s: its strings cannot be read%s", name, "");
+      damaged(lc->dmg, "/metrics/%s: its strings cannot be read", name);
     rc = got < 0 ? -1 : 0;
   } else if (own && numeric && fz_zonefile_extent(space, 1, ZF_MAX_LIST, &n)) {
     m->kind = FZ_ZF_NUMBERS;
@@ -410,13 +420,13 @@ static herr_t read_one(hid_t g, const char *name, const H5L_info_t *info, void *
     m->ok = m->numbers && (n == 0 || H5Dread(ds, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT,
                                              m->numbers) >= 0);
     if (m->numbers && !m->ok)
-      damaged(lc->dmg, "/metrics/%s cannot be read%s", name, "");
+      damaged(lc->dmg, "/metrics/%s cannot be read", name);
     rc = m->numbers ? 0 : -1;
   } else {
     damaged(lc->dmg,
             "/metrics/%s is not one number, a list of numbers or a list of strings stored in the "
-            "file%s",
-            name, "");
+            "file",
+            name);
   }
   if (type >= 0)
     H5Tclose(type);
@@ -433,9 +443,9 @@ static herr_t read_one(hid_t g, const char *name, const H5L_info_t *info, void *
 static int read_failures(hid_t g, fz_zonefile *zf, zf_damage *dmg) {
   if (!dataset_double(g, "flights_failed", &zf->flights_failed) &&
       H5Lexists(g, "flights_failed", H5P_DEFAULT) != 0)
-    damaged(dmg, "/metrics/%s is not one number%s", "flights_failed", "");
+    damaged(dmg, "/metrics/flights_failed is not one number");
   if (!dataset_double(g, "flights", &zf->flights) && H5Lexists(g, "flights", H5P_DEFAULT) != 0)
-    damaged(dmg, "/metrics/%s is not one number%s", "flights", "");
+    damaged(dmg, "/metrics/flights is not one number");
   hsize_t n = 0, nc = 0;
   hid_t ds = fz_zonefile_open_dataset(g, "failure_reasons");
   hid_t sp = ds >= 0 ? H5Dget_space(ds) : H5I_INVALID_HID;
@@ -468,16 +478,8 @@ static int read_failures(hid_t g, fz_zonefile *zf, zf_damage *dmg) {
       rc = got < 0 ? -1 : 0;
     }
   }
-  if (ct >= 0)
-    H5Tclose(ct);
-  if (csp >= 0)
-    H5Sclose(csp);
-  if (cds >= 0)
-    H5Dclose(cds);
-  if (sp >= 0)
-    H5Sclose(sp);
-  if (ds >= 0)
-    H5Dclose(ds);
+  close_dataset(cds, ct, csp);
+  close_dataset(ds, H5I_INVALID_HID, sp);
   return rc;
 }
 
@@ -495,16 +497,6 @@ static hid_t open_group(hid_t loc, const char *name) {
       oi.type != H5O_TYPE_GROUP)
     return H5I_INVALID_HID;
   return H5Gopen2(loc, name, H5P_DEFAULT);
-}
-
-/* A dataset's handles, its type's and its space's, each closed when open. */
-static void close_dataset(hid_t ds, hid_t t, hid_t sp) {
-  if (sp >= 0)
-    H5Sclose(sp);
-  if (t >= 0)
-    H5Tclose(t);
-  if (ds >= 0)
-    H5Dclose(ds);
 }
 
 static void conv_free(fz_zf_conv *c) {
@@ -690,7 +682,7 @@ fz_status fz_zonefile_read(const char *path, fz_zonefile *zf, fz_error *err) {
     return fz_error_set(err, FZ_ENOMEM, "%s: out of memory reading /metrics", path);
   }
   if (zf->n_metrics == 0 && !zf->metrics_incomplete)
-    damaged(&dmg, "%s holds no metric%s", "/metrics", "");
+    damaged(&dmg, "/metrics holds no metric");
   /* a listing that stopped part way is reported as such (cmd_report.c), whatever it left */
   if (dmg.what[0] && !zf->metrics_incomplete) {
     fz_zonefile_free(zf);
@@ -773,21 +765,7 @@ void fz_zf_grid_free(fz_zf_grid *g) {
 
 /* Attribute name of obj as n numbers (exactly n). */
 static int attr_doubles(hid_t obj, const char *name, double *v, size_t n) {
-  if (H5Aexists(obj, name) <= 0)
-    return 0;
-  hid_t a = H5Aopen(obj, name, H5P_DEFAULT);
-  if (a < 0)
-    return 0;
-  hid_t t = H5Aget_type(a), sp = H5Aget_space(a);
-  hsize_t got = 0;
-  const int ok = fz_zonefile_numeric_type(t) && fz_zonefile_extent(sp, 1, n, &got) && got == n &&
-                 H5Aread(a, H5T_NATIVE_DOUBLE, v) >= 0;
-  if (sp >= 0)
-    H5Sclose(sp);
-  if (t >= 0)
-    H5Tclose(t);
-  H5Aclose(a);
-  return ok;
+  return attr_numbers(obj, name, 1, n, v);
 }
 
 fz_status fz_zonefile_site(hid_t file, const char *path, fz_zf_site *s, fz_error *err) {
